@@ -1,0 +1,38 @@
+# Two commands do all the set-up: `make demo` and `make test`. Both create .venv if it is
+# missing and install the project with its dev extras, then rknn-toolkit2 with --no-deps
+# (its declared pins would pull old CUDA torch builds; the pins it really needs are in
+# pyproject.toml). The stamp file makes a second run install nothing.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.tlsim-installed
+RKNN := rknn-toolkit2==2.5.0
+
+.PHONY: install demo test suite bench clean-venv
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMP): pyproject.toml Makefile | $(BIN)/python
+	$(BIN)/pip install --quiet --upgrade "pip>=24"
+	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet --no-deps $(RKNN)
+	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: install
+	$(BIN)/python -m tlsim.run --scene cross4
+
+test: install
+	$(BIN)/python -m pytest -q -m "not slow"
+
+suite: install
+	$(BIN)/python -m pytest -q -m slow
+
+bench: install
+	$(BIN)/python -m tlsim.bench traffic --json out/bench/traffic.json
+
+clean-venv:
+	rm -rf $(VENV)
