@@ -1,0 +1,417 @@
+"""One libsumo simulation: start, step, read signals and vehicles, drive the ego from outside.
+
+This module is the only importer of libsumo in tlsim. libsumo runs SUMO in this
+process and allows one simulation per process, so :class:`TrafficSession`
+refuses to start while another is running; vectorize across processes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal, Optional, Sequence
+
+from tlsim.errors import NetworkError, SceneError, TrafficError
+from tlsim.scenes.loader import Scene
+from tlsim.scenes.schema import EgoRoute
+from tlsim.signals import SignalState, states_from_sumo
+from tlsim.traffic.types import NextSignal, VehicleState, sumo_angle_to_yaw, yaw_to_sumo_angle
+
+#: Camera and control rate of tlsim: 15 Hz, the DTLD/NTLD frame rate. SUMO keeps time in
+#: whole milliseconds, so the step it actually runs is 0.067 s (see ``step_length_s``).
+DEFAULT_STEP_LENGTH_S = 1.0 / 15.0
+
+EGO_ID = "ego"
+EGO_TYPE = "tlsim_ego"
+EGO_ROUTE = "tlsim_ego_route"
+
+_active: Optional["TrafficSession"] = None
+
+
+def _libsumo():
+    # Imported lazily so that importing tlsim does no work and tools that never
+    # simulate (map drawing, scene building) do not load SUMO.
+    import libsumo
+
+    return libsumo
+
+
+@dataclass(frozen=True)
+class SessionConfig:
+    """How a :class:`TrafficSession` runs SUMO.
+
+    Attributes:
+        seed: SUMO ``--seed``; the same seed gives the same trajectories.
+        step_length_s: simulation step [s]; rounded by SUMO to whole milliseconds.
+        traffic: load background traffic (the scene's routes, or random trips).
+        ego_control: ``external`` (the ego is placed each step with :meth:`TrafficSession.move_ego`;
+            SUMO traffic reacts to it) or ``sumo`` (SUMO drives the ego like any car).
+        time_to_teleport_s: SUMO ``--time-to-teleport`` (-1 disables teleports).
+        warnings: let SUMO print its warnings.
+        extra_args: further SUMO command-line arguments.
+    """
+
+    seed: int = 0
+    step_length_s: float = DEFAULT_STEP_LENGTH_S
+    traffic: bool = True
+    ego_control: Literal["external", "sumo"] = "external"
+    time_to_teleport_s: float = 300.0
+    warnings: bool = False
+    extra_args: tuple[str, ...] = ()
+
+
+class TrafficSession:
+    """A SUMO simulation of one scene, with an optional externally driven ego.
+
+    Args:
+        scene: the scene (network, routes, additional files).
+        config: how to run SUMO.
+        ego: the ego's route, or ``None`` for no ego.
+
+    Example:
+        >>> with TrafficSession(load_scene("cross4"), SessionConfig(seed=1), ego=spec.ego) as s:
+        ...     s.step()
+    """
+
+    def __init__(self, scene: Scene, config: SessionConfig = SessionConfig(), ego: Optional[EgoRoute] = None) -> None:
+        self.scene = scene
+        self.config = config
+        self.ego_spec = ego
+        self._running = False
+        self._known: dict[str, tuple] = {}
+        self._type_dims: dict[str, tuple[float, float, float, str]] = {}
+        self._ego_route: list[str] = []
+        self._ego_seen = False
+        self._ego_arrived = False
+
+    # ------------------------------------------------------------------ lifecycle
+    def command_line(self) -> list[str]:
+        """The SUMO command line this session starts with."""
+        cfg = self.config
+        cmd = [
+            "sumo", "-n", str(self.scene.net_file),
+            "--step-length", repr(cfg.step_length_s),
+            "--seed", str(int(cfg.seed)),
+            "--no-step-log", "true",
+            "--time-to-teleport", repr(cfg.time_to_teleport_s),
+            "--xml-validation", "never",
+            "--collision.action", "warn",
+        ]
+        if not cfg.warnings:
+            cmd += ["--no-warnings", "true"]
+        additional = [str(a) for a in self.scene.additional_files]
+        routes: list[str] = []
+        if cfg.traffic:
+            if self.scene.route_files:
+                routes = [str(r) for r in self.scene.route_files]
+            else:
+                from tlsim.scenes.random_traffic import generate_random_traffic
+
+                trips, vtypes = generate_random_traffic(self.scene.net_file, self.scene.spec.traffic.random, cfg.seed)
+                additional.insert(0, str(vtypes))
+                routes = [str(trips)]
+            if self.scene.spec.traffic.scale != 1.0:
+                cmd += ["--scale", repr(self.scene.spec.traffic.scale)]
+        if additional:
+            cmd += ["-a", ",".join(additional)]
+        if routes:
+            cmd += ["-r", ",".join(routes)]
+        return cmd + list(cfg.extra_args)
+
+    def start(self) -> "TrafficSession":
+        """Start SUMO. Raises :class:`TrafficError` if another session runs in this process."""
+        global _active
+        if self._running:
+            return self
+        if _active is not None:
+            raise TrafficError(
+                "another SUMO session is already running in this process (libsumo allows one)",
+                "close() it first, or run the second simulation in another process",
+            )
+        ls = _libsumo()
+        try:
+            ls.start(self.command_line())
+        except Exception as err:  # libsumo raises its own exception types
+            raise NetworkError(f"SUMO could not load scene {self.scene.name}: {_first_line(err)}",
+                               "check the network and route files named in the message") from None
+        _active = self
+        self._running = True
+        self._known.clear()
+        self._ego_seen = False
+        self._ego_arrived = False
+        if self.ego_spec is not None:
+            try:
+                self._insert_ego(self.ego_spec)
+            except BaseException:
+                self.close()
+                raise
+        return self
+
+    def close(self) -> None:
+        """Stop SUMO; safe to call twice."""
+        global _active
+        if not self._running:
+            return
+        try:
+            _libsumo().close()
+        finally:
+            self._running = False
+            if _active is self:
+                _active = None
+
+    def restart(self, seed: Optional[int] = None) -> "TrafficSession":
+        """Close and start again from time 0, optionally with a new seed (env resets use this)."""
+        self.close()
+        if seed is not None:
+            from dataclasses import replace
+
+            self.config = replace(self.config, seed=int(seed))
+        return self.start()
+
+    def __enter__(self) -> "TrafficSession":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @property
+    def running(self) -> bool:
+        return self._running
+
+    # ------------------------------------------------------------------ time
+    @property
+    def time_s(self) -> float:
+        """Current simulation time [s]."""
+        return _libsumo().simulation.getTime()
+
+    @property
+    def step_length_s(self) -> float:
+        """The step SUMO actually runs [s] (the requested one rounded to milliseconds)."""
+        return _libsumo().simulation.getDeltaT()
+
+    def step(self) -> float:
+        """Advance one step; returns the new time [s]. SUMO errors become :class:`TrafficError`."""
+        self._require_running()
+        ls = _libsumo()
+        try:
+            ls.simulationStep()
+        except Exception as err:
+            raise TrafficError(f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}",
+                               "restart the session (reset the env)") from None
+        for vid in ls.simulation.getArrivedIDList():
+            self._known.pop(vid, None)
+            if vid == EGO_ID:
+                self._ego_arrived = True
+        if self.ego_spec is not None and not self._ego_seen:
+            if EGO_ID in ls.vehicle.getIDList():
+                self._ego_seen = True
+                self._configure_ego()
+            elif ls.simulation.getTime() > self.ego_spec.depart_s + 1.0 and EGO_ID not in ls.simulation.getPendingVehicles():
+                raise TrafficError(
+                    f"the ego could not depart on lane {self.ego_spec.start_lane} at t={self.ego_spec.depart_s}s "
+                    "(SUMO dropped it, e.g. its depart speed exceeds what the lanes ahead allow)",
+                    "lower ego.depart_speed_mps or move ego.depart_pos_m")
+        return ls.simulation.getTime()
+
+    # ------------------------------------------------------------------ signals
+    def tls_ids(self) -> list[str]:
+        """Ids of all traffic lights."""
+        self._require_running()
+        return list(_libsumo().trafficlight.getIDList())
+
+    def tls_state_string(self, tls_id: str) -> str:
+        """SUMO's state string of ``tls_id``: one character per link index."""
+        self._require_running()
+        return _libsumo().trafficlight.getRedYellowGreenState(tls_id)
+
+    def link_states(self, tls_id: str) -> list[SignalState]:
+        """State per link index of ``tls_id``."""
+        return states_from_sumo(self.tls_state_string(tls_id))
+
+    def link_state(self, tls_id: str, link_index: int) -> SignalState:
+        """State of one link of ``tls_id``."""
+        return SignalState.from_sumo(self.tls_state_string(tls_id)[link_index])
+
+    def all_tls_states(self) -> dict[str, str]:
+        """State strings of every traffic light, keyed by id."""
+        tl = _libsumo().trafficlight
+        return {t: tl.getRedYellowGreenState(t) for t in tl.getIDList()}
+
+    def controlled_links(self, tls_id: str) -> list[list[tuple[str, str, str]]]:
+        """Per link index, the (from lane, to lane, via internal lane) triples it controls."""
+        self._require_running()
+        return [[tuple(c) for c in link] for link in _libsumo().trafficlight.getControlledLinks(tls_id)]
+
+    # ------------------------------------------------------------------ vehicles
+    def vehicles(self, include_ego: bool = False) -> list[VehicleState]:
+        """Every vehicle in the network now, sorted by id (the ego only if ``include_ego``)."""
+        self._require_running()
+        ls = _libsumo()
+        veh = ls.vehicle
+        out = []
+        for vid in sorted(veh.getIDList()):
+            if vid == EGO_ID and not include_ego:
+                continue
+            out.append(self._vehicle_state(veh, vid))
+        return out
+
+    def _vehicle_state(self, veh, vid: str) -> VehicleState:
+        info = self._known.get(vid)
+        if info is None:
+            type_id = veh.getTypeID(vid)
+            dims = self._type_dims.get(type_id)
+            if dims is None:
+                vt = _libsumo().vehicletype
+                dims = (vt.getLength(type_id), vt.getWidth(type_id), vt.getHeight(type_id), vt.getVehicleClass(type_id))
+                self._type_dims[type_id] = dims
+            color = tuple(int(c) for c in _libsumo().vehicletype.getColor(type_id))
+            info = (type_id, dims, color)
+            self._known[vid] = info
+        type_id, (length, width, height, vclass), color = info
+        x, y, z = veh.getPosition3D(vid)
+        return VehicleState(
+            id=vid, type_id=type_id, vclass=vclass, x_m=x, y_m=y, z_m=z,
+            yaw_rad=sumo_angle_to_yaw(veh.getAngle(vid)), speed_mps=veh.getSpeed(vid),
+            length_m=length, width_m=width, height_m=height, lane_id=veh.getLaneID(vid), color=color,
+        )
+
+    def vehicle_count(self) -> int:
+        """Vehicles in the network now (the ego included)."""
+        return _libsumo().vehicle.getIDCount()
+
+    # ------------------------------------------------------------------ ego
+    @property
+    def ego_route(self) -> list[str]:
+        """Edge ids of the ego's route."""
+        return list(self._ego_route)
+
+    def ego_present(self) -> bool:
+        """True while the ego is in the network (after insertion, before arrival)."""
+        return self._ego_seen and not self._ego_arrived and EGO_ID in _libsumo().vehicle.getIDList()
+
+    @property
+    def ego_arrived(self) -> bool:
+        """True once the ego reached the end of its route."""
+        return self._ego_arrived
+
+    def ego_state(self) -> Optional[VehicleState]:
+        """The ego's state as SUMO holds it, or ``None`` when it is not in the network."""
+        if not self.ego_present():
+            return None
+        return self._vehicle_state(_libsumo().vehicle, EGO_ID)
+
+    def move_ego(self, x_m: float, y_m: float, yaw_rad: float, speed_mps: float, lane_id: str = "") -> None:
+        """Place the ego's front bumper at (x, y) with heading ``yaw_rad`` for the next step.
+
+        SUMO maps the pose onto the ego's route (``keepRoute=1``), so followers
+        brake for it and signals see it. ``lane_id`` hints the lane when lanes overlap.
+        """
+        self._require_running()
+        for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad), ("speed_mps", speed_mps)):
+            if not math.isfinite(value):
+                raise TrafficError(f"move_ego: {name} is {value}", "pass finite numbers for the ego pose and speed")
+        if not self.ego_present():
+            raise TrafficError("move_ego: the ego is not in the network (not yet departed or already arrived)",
+                               "check ego_present() before moving it")
+        veh = _libsumo().vehicle
+        edge, lane_index = "", -1
+        if lane_id and not lane_id.startswith(":"):
+            edge, _, idx = lane_id.rpartition("_")
+            lane_index = int(idx)
+        try:
+            veh.moveToXY(EGO_ID, edge, lane_index, float(x_m), float(y_m), yaw_to_sumo_angle(yaw_rad), 1)
+            veh.setSpeed(EGO_ID, max(0.0, float(speed_mps)))
+        except Exception as err:
+            raise TrafficError(f"move_ego failed: {_first_line(err)}", "keep the ego near its route") from None
+
+    def ego_leader(self, look_ahead_m: float = 150.0) -> Optional[tuple[str, float, float]]:
+        """The vehicle ahead of the ego on its route: ``(id, gap [m], speed [m/s])``, or ``None``."""
+        if not self.ego_present():
+            return None
+        veh = _libsumo().vehicle
+        found = veh.getLeader(EGO_ID, look_ahead_m)
+        if not found or not found[0]:
+            return None
+        return found[0], float(found[1]), float(veh.getSpeed(found[0]))
+
+    def ego_follower(self, look_back_m: float = 100.0) -> Optional[tuple[str, float, float]]:
+        """The vehicle behind the ego on its lane: ``(id, gap [m], speed [m/s])``, or ``None``."""
+        if not self.ego_present():
+            return None
+        veh = _libsumo().vehicle
+        found = veh.getFollower(EGO_ID, look_back_m)
+        if not found or not found[0]:
+            return None
+        return found[0], float(found[1]), float(veh.getSpeed(found[0]))
+
+    def ego_next_signals(self) -> list[NextSignal]:
+        """Upcoming signals on the ego's route, nearest first (``vehicle.getNextTLS``)."""
+        if not self.ego_present():
+            return []
+        return [NextSignal(tls, int(idx), float(dist), SignalState.from_sumo(state))
+                for tls, idx, dist, state in _libsumo().vehicle.getNextTLS(EGO_ID)]
+
+    def _insert_ego(self, spec: EgoRoute) -> None:
+        ls = _libsumo()
+        lanes = set(ls.lane.getIDList())
+        if spec.start_lane not in lanes:
+            raise SceneError(f"ego.start_lane '{spec.start_lane}' is not a lane of {self.scene.net_file.name}",
+                             "use a lane id such as EDGE_0 from the network")
+        start_edge = ls.lane.getEdgeID(spec.start_lane)
+        waypoints = [start_edge, *spec.via_edges, spec.end_edge]
+        edges_all = set(ls.edge.getIDList())
+        for e in waypoints:
+            if e not in edges_all:
+                raise SceneError(f"ego route edge '{e}' is not in {self.scene.net_file.name}", "use edge ids from the network")
+        # A passenger car of the ego's size; some networks redefine DEFAULT_VEHTYPE (e.g. as a bicycle).
+        vt = ls.vehicletype
+        vt.copy("DEFAULT_VEHTYPE", EGO_TYPE)
+        vt.setVehicleClass(EGO_TYPE, "passenger")
+        vt.setShapeClass(EGO_TYPE, "passenger")
+        vt.setLength(EGO_TYPE, spec.dims.length_m)
+        vt.setWidth(EGO_TYPE, spec.dims.width_m)
+        vt.setHeight(EGO_TYPE, spec.dims.height_m)
+        vt.setMaxSpeed(EGO_TYPE, 55.0)
+        vt.setAccel(EGO_TYPE, 3.0)
+        vt.setDecel(EGO_TYPE, 6.0)
+        vt.setEmergencyDecel(EGO_TYPE, 9.0)
+        vt.setMinGap(EGO_TYPE, 2.0)
+        vt.setColor(EGO_TYPE, (30, 90, 200, 255))
+        route: list[str] = [start_edge]
+        for a, b in zip(waypoints, waypoints[1:]):
+            found = ls.simulation.findRoute(a, b, vType=EGO_TYPE)
+            if not found.edges:
+                raise SceneError(f"no route for the ego from edge '{a}' to '{b}'", "pick an end_edge reachable from start_lane")
+            route.extend(found.edges[1:])
+        if spec.depart_pos_m > ls.lane.getLength(spec.start_lane):
+            raise SceneError(f"ego.depart_pos_m {spec.depart_pos_m} is beyond the end of lane {spec.start_lane}",
+                             "use a smaller depart_pos_m")
+        ls.route.add(EGO_ROUTE, route)
+        lane_index = spec.start_lane.rpartition("_")[2]
+        ls.vehicle.add(EGO_ID, EGO_ROUTE, typeID=EGO_TYPE, depart=repr(spec.depart_s), departLane=lane_index,
+                       departPos=repr(spec.depart_pos_m), departSpeed=repr(spec.depart_speed_mps))
+        self._ego_route = route
+
+    def _configure_ego(self) -> None:
+        if self.config.ego_control == "external":
+            veh = _libsumo().vehicle
+            # Speed mode 0: SUMO applies the speed we set without its own safety checks,
+            # so a planner can run a red light and be scored for it.
+            veh.setSpeedMode(EGO_ID, 0)
+            veh.setLaneChangeMode(EGO_ID, 0)
+
+    def _require_running(self) -> None:
+        if not self._running:
+            raise TrafficError("the SUMO session is not running", "call start() first (or use it as a context manager)")
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip() or type(err).__name__
+    return text.splitlines()[0]
+
+
+def load_net_check(net_file: Path) -> None:
+    """Raise :class:`NetworkError` if ``net_file`` is missing (cheap check before starting SUMO)."""
+    if not Path(net_file).is_file():
+        raise NetworkError(f"network {net_file} does not exist", "check the path or rebuild the scene")
