@@ -1,0 +1,297 @@
+"""Build an :class:`~tlsim.hdmap.map.HDMap` from any SUMO ``.net.xml`` (sumolib, no simulation).
+
+Signal heads are placed by convention from the geometry (see :func:`place_heads`),
+one or more per (approach, signal group), as the scene's ``signals`` section asks.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+import xml.sax
+from collections import defaultdict
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from tlsim.errors import NetworkError
+from tlsim.hdmap.model import Junction, Lane, Link, MapIndex, SignalGroup, SignalHead, StopLine
+from tlsim.scenes.schema import HeadPlacement, SignalsSpec
+from tlsim.signals import SignalState
+
+#: Height of a head's centre above the road [m] when the scene does not say.
+DEFAULT_HEIGHT_M = {"far_side_pole": 3.0, "near_side_pole": 3.0, "mast_arm": 6.0}
+#: Lateral distance of a pole from the kerb-side lane edge [m].
+POLE_OFFSET_M = 1.0
+#: Lateral spacing of several heads on one pole [m].
+HEAD_SPACING_M = 0.5
+#: How far past the junction's far edge far-side heads stand [m].
+FAR_SIDE_MARGIN_M = 1.5
+
+
+def read_net(net_file: Path):
+    """Parse a network with sumolib; every failure is a :class:`NetworkError`."""
+    import sumolib
+
+    net_file = Path(net_file)
+    if not net_file.is_file():
+        raise NetworkError(f"network {net_file} does not exist", "check the path, or rebuild the scene with `python -m tlsim.scenes build NAME`")
+    try:
+        return sumolib.net.readNet(str(net_file), withInternal=True, withPrograms=True, withConnections=True)
+    except xml.sax.SAXParseException as err:
+        raise NetworkError(f"{net_file}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
+                           "fix the XML, or rebuild the network with netconvert") from None
+    except Exception as err:  # sumolib raises assorted errors on files that are not networks
+        _raise_if_malformed(net_file)
+        raise NetworkError(f"{net_file}: not a readable SUMO network ({type(err).__name__}: {err})",
+                           "pass a .net.xml built by netconvert") from None
+
+
+def _raise_if_malformed(path: Path) -> None:
+    """Raise a NetworkError naming the line if ``path`` is not well-formed XML."""
+    import gzip
+
+    opener = gzip.open if path.name.endswith(".gz") else open
+    try:
+        with opener(path, "rb") as fh:
+            xml.sax.parse(fh, xml.sax.ContentHandler())
+    except xml.sax.SAXParseException as err:
+        raise NetworkError(f"{path}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
+                           "fix the XML, or rebuild the network with netconvert") from None
+    except (OSError, EOFError) as err:
+        raise NetworkError(f"{path}: cannot read ({err})", "check that the file is a (gzipped) .net.xml") from None
+
+
+def read_additional_programs(files: Iterable[Path]) -> dict[str, list[list[str]]]:
+    """Phase state strings of ``<tlLogic>`` elements in SUMO additional files, per tls id."""
+    out: dict[str, list[list[str]]] = defaultdict(list)
+    for path in files:
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError as err:
+            raise NetworkError(f"{path}: malformed XML ({err})", "fix the XML syntax of the additional file") from None
+        except OSError as err:
+            raise NetworkError(f"{path}: cannot read ({err.strerror})", "check the path") from None
+        for logic in root.iter("tlLogic"):
+            phases = [p.get("state", "") for p in logic.iter("phase")]
+            if phases:
+                out[logic.get("id", "")].append(phases)
+    return out
+
+
+def build_lanes(net) -> dict[str, Lane]:
+    lanes = {}
+    for edge in net.getEdges(withInternal=True):
+        internal = edge.getFunction() == "internal" or edge.getID().startswith(":")
+        if edge.getFunction() in ("crossing", "walkingarea"):
+            continue
+        for lane in edge.getLanes():
+            shape = np.asarray(lane.getShape(), dtype=float)[:, :2]
+            if len(shape) < 2:
+                shape = np.vstack([shape, shape + 1e-3])
+            lanes[lane.getID()] = Lane(
+                id=lane.getID(), edge_id=edge.getID(), index=lane.getIndex(), shape=shape,
+                width_m=float(lane.getWidth()), length_m=float(lane.getLength()), speed_mps=float(lane.getSpeed()),
+                allows_cars=bool(lane.allows("passenger")), internal=internal,
+            )
+    return lanes
+
+
+def build_junctions(net) -> dict[str, Junction]:
+    out = {}
+    for node in net.getNodes():
+        shape = np.asarray(node.getShape() or [node.getCoord()], dtype=float)[:, :2]
+        x, y = node.getCoord()[:2]
+        out[node.getID()] = Junction(node.getID(), node.getType(), (float(x), float(y)), shape)
+    return out
+
+
+def _signatures(programs: Sequence[Sequence[str]], n_links: int) -> list[tuple]:
+    sig = []
+    for i in range(n_links):
+        sig.append(tuple(SignalState.from_sumo(ph[i]) if i < len(ph) else SignalState.UNKNOWN
+                         for prog in programs for ph in prog))
+    return sig
+
+
+def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], signals: SignalsSpec):
+    """Links, groups, heads and lookup tables of the network.
+
+    Returns:
+        ``(links, groups, heads, stop_lines, index)``.
+    """
+    index = MapIndex()
+    for lane in lanes.values():
+        index.edge_lanes.setdefault(lane.edge_id, []).append(lane.id)
+    for ids in index.edge_lanes.values():
+        ids.sort(key=lambda lid: lanes[lid].index)
+
+    for edge in net.getEdges(withInternal=True):
+        for lane in edge.getLanes():
+            if lane.getID() not in lanes:
+                continue
+            outs = []
+            for conn in lane.getOutgoing():
+                to_lane = conn.getToLane().getID()
+                if to_lane not in lanes:
+                    continue
+                outs.append((to_lane, conn.getViaLaneID() or "", conn.getDirection(), conn.getTLSID() or ""))
+            index.outgoing[lane.getID()] = outs
+
+    links: list[Link] = []
+    groups: dict[str, SignalGroup] = {}
+    heads: list[SignalHead] = []
+    stop_lines: dict[str, StopLine] = {}
+    for tls in sorted(net.getTrafficLights(), key=lambda t: t.getID()):
+        tls_id = tls.getID()
+        conns = [c for c in tls.getConnections()]  # (inLane, outLane, linkIndex)
+        if not conns:
+            continue
+        programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
+        programs += additional.get(tls_id, [])
+        n_links = max(i for _, _, i in conns) + 1
+        sig = _signatures(programs, n_links)
+        by_approach: dict[str, dict[tuple, list[tuple]]] = defaultdict(lambda: defaultdict(list))
+        for in_lane, out_lane, idx in conns:
+            if in_lane.getID() not in lanes or out_lane.getID() not in lanes:
+                continue
+            if lanes[in_lane.getID()].internal:
+                # The second half of an indirect turn (waiting inside the junction): it has no
+                # stop line of its own and shares the link index of its entry connection.
+                continue
+            by_approach[in_lane.getEdge().getID()][sig[idx]].append((in_lane, out_lane, idx))
+        for approach, sig_groups in sorted(by_approach.items()):
+            # Order groups right to left (by their rightmost lane) so ids and pole stacking are stable.
+            ordered = sorted(sig_groups.values(), key=lambda g: (min(c[0].getIndex() for c in g), min(c[2] for c in g)))
+            approach_dirs = set()
+            for members in ordered:
+                for in_lane, out_lane, idx in members:
+                    approach_dirs.add(_direction(in_lane, out_lane))
+            for k, members in enumerate(ordered):
+                gid = f"{tls_id}/{approach}/{k}"
+                indices = tuple(sorted({c[2] for c in members}))
+                glanes = tuple(sorted({c[0].getID() for c in members}, key=lambda lid: lanes[lid].index))
+                dirs = {_direction(c[0], c[1]) for c in members}
+                arrow = "none"
+                if len(ordered) > 1 and dirs and dirs <= {"l", "L"}:
+                    arrow = "left"
+                elif len(ordered) > 1 and dirs and dirs <= {"r", "R"}:
+                    arrow = "right"
+                group = SignalGroup(gid, tls_id, approach, indices, glanes, arrow)
+                groups[gid] = group
+                for in_lane, out_lane, idx in members:
+                    conn = in_lane.getConnection(out_lane)
+                    via = conn.getViaLaneID() if conn is not None else ""
+                    link = Link(tls_id, idx, in_lane.getID(), out_lane.getID(), via or "", _direction(in_lane, out_lane), gid)
+                    links.append(link)
+                    index.links_by_from_lane.setdefault(link.from_lane, []).append(link)
+                    index.link_by_key.setdefault((tls_id, idx), []).append(link)
+                for lid in glanes:
+                    if lid not in stop_lines:
+                        stop_lines[lid] = _stop_line(lanes[lid])
+            junction_shape = _junction_shape(net, approach)
+            for k, members in enumerate(ordered):
+                group = groups[f"{tls_id}/{approach}/{k}"]
+                spec = _placements_for(signals, approach)
+                for n, placement in enumerate(spec):
+                    head = place_head(group, k, n, placement, lanes, index.edge_lanes[approach], junction_shape)
+                    heads.append(head)
+                    index.heads_by_group.setdefault(group.id, []).append(head)
+    return links, groups, heads, stop_lines, index
+
+
+def _direction(in_lane, out_lane) -> str:
+    conn = in_lane.getConnection(out_lane)
+    return conn.getDirection() if conn is not None else "s"
+
+
+def _placements_for(signals: SignalsSpec, approach: str) -> tuple[HeadPlacement, ...]:
+    for item in signals.approaches:
+        if item.edge == approach:
+            return item.heads
+    return signals.default
+
+
+def _junction_shape(net, approach_edge: str) -> np.ndarray:
+    node = net.getEdge(approach_edge).getToNode()
+    shape = node.getShape()
+    if shape and len(shape) >= 3:
+        return np.asarray(shape, dtype=float)[:, :2]
+    x, y = node.getCoord()[:2]
+    return np.array([[x, y]])
+
+
+def _stop_line(lane: Lane) -> StopLine:
+    h = lane.heading_at_end()
+    cx, cy = lane.shape[-1]
+    nx, ny = -math.sin(h), math.cos(h)
+    half = 0.5 * lane.width_m
+    return StopLine(lane.id, (float(cx), float(cy)), (float(cx + nx * half), float(cy + ny * half)),
+                    (float(cx - nx * half), float(cy - ny * half)), h)
+
+
+def _ray_depth(origin: np.ndarray, direction: np.ndarray, polygon: np.ndarray) -> float:
+    """Farthest distance [m] along the ray at which it crosses the polygon's outline (0 if none)."""
+    if len(polygon) < 3:
+        return 0.0
+    best = 0.0
+    pts = np.vstack([polygon, polygon[:1]])
+    for a, b in zip(pts[:-1], pts[1:]):
+        seg = b - a
+        denom = direction[0] * (-seg[1]) - direction[1] * (-seg[0])
+        if abs(denom) < 1e-12:
+            continue
+        rhs = a - origin
+        t = (rhs[0] * (-seg[1]) - rhs[1] * (-seg[0])) / denom
+        u = (direction[0] * rhs[1] - direction[1] * rhs[0]) / denom
+        if t > 0 and 0.0 <= u <= 1.0:
+            best = max(best, float(t))
+    return best
+
+
+def place_head(group: SignalGroup, k: int, n: int, placement: HeadPlacement, lanes: dict[str, Lane],
+               approach_lanes: list[str], junction_shape: np.ndarray) -> SignalHead:
+    """Place one head of ``group`` by convention (right-hand traffic).
+
+    - ``near_side_pole``: on a pole ``POLE_OFFSET_M`` right of the approach's kerb-side lane edge,
+      at the stop line.
+    - ``far_side_pole``: the same pole line, ``FAR_SIDE_MARGIN_M`` past the junction's far edge
+      (measured along the approach heading through the group's lanes).
+    - ``mast_arm``: over the centre of the group's lanes, at the far side, hung from a mast arm on
+      the far-side pole.
+
+    Heads of several groups on one pole sit ``HEAD_SPACING_M`` apart, right to left (``k``).
+    All face the approaching traffic.
+    """
+    kerb = lanes[approach_lanes[0]]
+    glanes = [lanes[lid] for lid in group.lanes]
+    h = glanes[0].heading_at_end()
+    fwd = np.array([math.cos(h), math.sin(h)])
+    left = np.array([-fwd[1], fwd[0]])
+    kerb_end = kerb.shape[-1]
+    # Project each lane end on the stop-line normal so curved or staggered lanes still line up.
+    right_edge = kerb_end - left * (0.5 * kerb.width_m)
+    group_center = np.mean([ln.shape[-1] for ln in glanes], axis=0)
+    depth = _ray_depth(group_center, fwd, junction_shape)
+    if depth <= 0.0:
+        depth = 2.0 * max(4.0, float(np.dot(np.mean(junction_shape, axis=0) - group_center, fwd)))
+    depth = float(np.clip(depth, 3.0, 80.0))
+    kind = placement.placement
+    height = placement.height_m if placement.height_m is not None else DEFAULT_HEIGHT_M[kind]
+    pole_near = right_edge - left * POLE_OFFSET_M
+    pole_far = pole_near + fwd * (depth + FAR_SIDE_MARGIN_M)
+    stack = left * (HEAD_SPACING_M * k)
+    if kind == "near_side_pole":
+        mount, xy = pole_near, pole_near + stack
+    elif kind == "far_side_pole":
+        mount, xy = pole_far, pole_far + stack
+    else:
+        mount = pole_far
+        xy = group_center + fwd * (depth + FAR_SIDE_MARGIN_M)
+    yaw = math.atan2(-fwd[1], -fwd[0])
+    return SignalHead(
+        id=f"{group.id}#{n}", group_id=group.id, tls_id=group.tls_id, link_index=group.link_indices[0],
+        position=(float(xy[0]), float(xy[1]), float(height)), yaw_rad=yaw, placement=kind,
+        mount=(float(mount[0]), float(mount[1])), arrow=group.arrow,
+    )
