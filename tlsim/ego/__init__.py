@@ -1,0 +1,1 @@
+"""The ego vehicle: its path along the route and its longitudinal control."""

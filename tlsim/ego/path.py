@@ -1,0 +1,81 @@
+"""An arclength-parametrised path along the ego's route lanes."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from tlsim.hdmap.map import HDMap
+
+
+class RoutePath:
+    """The centreline of a lane sequence, addressed by arclength ``s`` [m].
+
+    Args:
+        hdmap: the map holding the lanes.
+        lane_ids: consecutive lanes (internal junction lanes included), e.g. from
+            :meth:`HDMap.route_lane_path`.
+    """
+
+    def __init__(self, hdmap: HDMap, lane_ids: Sequence[str]) -> None:
+        self.lane_ids = list(lane_ids)
+        self._speed = [hdmap.lanes[lid].speed_mps for lid in self.lane_ids]
+        pts: list[np.ndarray] = []
+        owner: list[int] = []
+        for k, lid in enumerate(self.lane_ids):
+            shape = hdmap.lanes[lid].shape
+            if pts and np.allclose(pts[-1][-1], shape[0], atol=1e-3):
+                shape = shape[1:]
+            if len(shape):
+                pts.append(shape)
+                owner.extend([k] * len(shape))
+        self.points = np.vstack(pts)
+        seg = np.diff(self.points, axis=0)
+        seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        keep = np.concatenate([[True], seg_len > 1e-6])
+        self.points = self.points[keep]
+        self._owner = np.asarray(owner)[keep]
+        seg = np.diff(self.points, axis=0)
+        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self._s = np.concatenate([[0.0], np.cumsum(self._seg_len)])
+        self._heading = np.arctan2(seg[:, 1], seg[:, 0])
+
+    @property
+    def length_m(self) -> float:
+        """Total path length [m]."""
+        return float(self._s[-1])
+
+    def pose_at(self, s_m: float) -> tuple[float, float, float]:
+        """``(x [m], y [m], yaw [rad])`` at arclength ``s_m`` (clamped to the path)."""
+        s = float(np.clip(s_m, 0.0, self.length_m))
+        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        t = (s - self._s[i]) / max(self._seg_len[i], 1e-9)
+        p = self.points[i] + t * (self.points[i + 1] - self.points[i])
+        return float(p[0]), float(p[1]), float(self._heading[i])
+
+    def lane_at(self, s_m: float) -> str:
+        """Id of the lane the path runs on at ``s_m``."""
+        s = float(np.clip(s_m, 0.0, self.length_m))
+        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        return self.lane_ids[int(self._owner[i + 1])]
+
+    def speed_limit_at(self, s_m: float) -> float:
+        """Speed limit [m/s] of the lane at ``s_m``."""
+        return self._speed[self.lane_ids.index(self.lane_at(s_m))]
+
+    def project(self, x_m: float, y_m: float) -> float:
+        """Arclength [m] of the path point nearest to (x, y)."""
+        a = self.points[:-1]
+        seg = self.points[1:] - a
+        t = np.clip(((x_m - a[:, 0]) * seg[:, 0] + (y_m - a[:, 1]) * seg[:, 1]) / np.maximum(self._seg_len**2, 1e-12), 0, 1)
+        q = a + seg * t[:, None]
+        d = np.hypot(q[:, 0] - x_m, q[:, 1] - y_m)
+        i = int(np.argmin(d))
+        return float(self._s[i] + t[i] * self._seg_len[i])
+
+
+def heading_difference(a_rad: float, b_rad: float) -> float:
+    """Smallest signed angle ``a - b`` wrapped to (-pi, pi] [rad]."""
+    return (a_rad - b_rad + math.pi) % (2 * math.pi) - math.pi
