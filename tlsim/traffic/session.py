@@ -238,6 +238,18 @@ class TrafficSession:
         tl = _libsumo().trafficlight
         return {t: tl.getRedYellowGreenState(t) for t in tl.getIDList()}
 
+    def set_signal_state(self, tls_id: str, state: str) -> None:
+        """Force ``tls_id`` to show ``state`` (one SUMO character per link) until its program is set again.
+
+        Used for signal outages (``O`` everywhere) and night blinking (``o``).
+        """
+        self._require_running()
+        n = len(self.tls_state_string(tls_id))
+        if len(state) != n:
+            raise TrafficError(f"set_signal_state: {tls_id} has {n} links, got a {len(state)}-character state",
+                               f"pass {n} characters")
+        _libsumo().trafficlight.setRedYellowGreenState(tls_id, state)
+
     def controlled_links(self, tls_id: str) -> list[list[tuple[str, str, str]]]:
         """Per link index, the (from lane, to lane, via internal lane) triples it controls."""
         self._require_running()
