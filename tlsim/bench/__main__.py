@@ -17,6 +17,10 @@ def main(argv: list[str] | None = None) -> int:
     traffic.add_argument("--seed", type=int, default=0)
     traffic.add_argument("--steps", type=int, default=3000, help="timed steps per mode (default 3000)")
     traffic.add_argument("--json", default=None, metavar="PATH", help="write the figures as JSON")
+    render = sub.add_parser("render", help="frames/s of render + ISP + ground truth on cross4 with traffic")
+    render.add_argument("--frames", type=int, default=100)
+    render.add_argument("--seed", type=int, default=0)
+    render.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     from tlsim.fsutil import atomic_write_text
 
@@ -25,6 +29,10 @@ def main(argv: list[str] | None = None) -> int:
             from tlsim.bench.traffic import bench_traffic
 
             result = bench_traffic(args.scene, seed=args.seed, steps=args.steps)
+        elif args.target == "render":
+            from tlsim.bench.render import bench_render
+
+            result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
         print(text)
         if args.json:

@@ -1,0 +1,142 @@
+"""Ground truth and conditions of the real pybullet renderer on cross4 (no SUMO traffic needed)."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tlsim.hdmap import HDMap
+from tlsim.render.camera import Pose
+from tlsim.render.isp import led_dark_frame_probability
+from tlsim.render.renderer import Renderer
+from tlsim.scenes import load_scene
+from tlsim.scenes.schema import Conditions, ExposureSpec, FlickerSpec, Occluder, SunSpec
+
+CALM = ExposureSpec(mode="constant", ev_mean=0.0)
+NO_FLICKER = FlickerSpec(enabled=False)
+# NS through green (links 0-2, 8-10), everything else red: the S_in straight head is green,
+# its left arrow red.
+STATES = {"C": "GGGrrrrrGGGrrrrr"}
+
+
+@pytest.fixture(scope="module")
+def cross4():
+    scene = load_scene("cross4")
+    return scene, HDMap.from_scene(scene)
+
+
+def _render(hdmap, pose, conditions, occluders=(), states=STATES, t_s=10.0, seed=0, frames=1, dt=1 / 15):
+    with Renderer(hdmap, conditions, occluders, seed=seed) as r:
+        out = [r.capture(pose, t_s + k * dt, states) for k in range(frames)]
+    return out
+
+
+def _approach_pose(y):
+    return Pose(4.8, y, 0.0, math.pi / 2)  # northbound on S_in_1
+
+
+def test_lit_head_boxes_hold_their_colour(cross4):
+    _, hdmap = cross4
+    day = Conditions(time_of_day_h=13.0, exposure=CALM, led_flicker=NO_FLICKER)
+    checked = 0
+    for y in (-100.0, -70.0, -45.0):
+        frame = _render(hdmap, _approach_pose(y), day)[0]
+        img = frame.image.astype(int)
+        for light in frame.lights:
+            if light.visibility < 0.9 or light.distance_m > 100:
+                continue
+            u0, v0, u1, v1 = [int(round(c)) for c in light.box]
+            patch = img[max(v0 - 1, 0):v1 + 2, max(u0 - 1, 0):u1 + 2].reshape(-1, 3)
+            r, g, b = patch[:, 0], patch[:, 1], patch[:, 2]
+            if light.state == "red":
+                dominant = (r > 90) & (r > 1.6 * g) & (r > 1.6 * b)
+            else:
+                assert light.state == "green"
+                dominant = (g > 90) & (g > 1.3 * r)
+            assert dominant.any(), (y, light.head_id, light.state)
+            checked += 1
+    assert checked >= 6
+
+
+def test_visibility_clear_and_behind_a_truck(cross4):
+    _, hdmap = cross4
+    day = Conditions(time_of_day_h=13.0, exposure=CALM, led_flicker=NO_FLICKER)
+    pose = _approach_pose(-60.0)
+    clear = {l.head_id: l for l in _render(hdmap, pose, day)[0].lights}
+    target = "C/S_in/0#0"  # the mast-arm head over lanes 0-1, beyond the junction
+    assert clear[target].visibility > 0.95 and not clear[target].occluded
+    # A 3.8 m truck 15 m ahead of the camera on the ego's lane hides the far mast-arm heads.
+    truck = Occluder(kind="parked_truck", lane="S_in_1", pos_m=286.4 - 60.0 + 17.0, lateral_m=0.0)
+    hidden = {l.head_id: l for l in _render(hdmap, pose, day, occluders=(truck,))[0].lights}
+    assert hidden[target].visibility < 0.2 and hidden[target].occluded
+
+
+def test_ground_truth_fields(cross4):
+    _, hdmap = cross4
+    frame = _render(hdmap, _approach_pose(-80.0), Conditions(time_of_day_h=13.0, exposure=CALM))[0]
+    assert frame.image.shape == (384, 640, 3) and frame.image.dtype == np.uint8
+    ids = {l.head_id for l in frame.lights}
+    assert {"C/S_in/0#0", "C/S_in/1#0"} <= ids
+    for light in frame.lights:
+        u0, v0, u1, v1 = light.box
+        assert 0 <= u0 < u1 <= 640 and 0 <= v0 < v1 <= 384
+        assert light.state in ("red", "yellow", "green", "off")
+        assert 0.0 <= light.visibility <= 1.0
+        assert 5.0 < light.distance_m < 200.0
+    heads = {l.head_id: l for l in frame.lights}
+    assert heads["C/S_in/0#0"].state == "green" and heads["C/S_in/1#0"].state == "red"
+    assert heads["C/S_in/1#0"].arrow == "left"
+    # heads of the crossing street face away or sideways: not labelled
+    assert not any(i.startswith("C/E_in") or i.startswith("C/W_in") for i in ids)
+
+
+def _mean(frames):
+    return float(np.mean([f.image.mean() for f in frames]))
+
+
+def test_conditions_change_image_statistics(cross4):
+    _, hdmap = cross4
+    pose = _approach_pose(-80.0)
+    base = Conditions(time_of_day_h=13.0, exposure=CALM, led_flicker=NO_FLICKER)
+    day = _mean(_render(hdmap, pose, base))
+    over = _mean(_render(hdmap, pose, replace(base, exposure=ExposureSpec(mode="constant", ev_mean=2.0))))
+    night = _mean(_render(hdmap, pose, replace(base, time_of_day_h=23.0)))
+    glare_cond = replace(base, time_of_day_h=18.0, sun=SunSpec(azimuth_deg=0.0, elevation_deg=4.0))
+    no_glare = replace(base, time_of_day_h=18.0, sun=SunSpec(azimuth_deg=180.0, elevation_deg=4.0))
+    glare, shade = _render(hdmap, pose, glare_cond)[0].image, _render(hdmap, pose, no_glare)[0].image
+    assert over > day + 25
+    assert night < 0.5 * day
+    assert glare[:192].mean() > shade[:192].mean() + 10  # the sun ahead brightens the upper half
+    # a random-walk exposure moves the brightness frame to frame
+    walk = _render(hdmap, pose, replace(base, exposure=ExposureSpec(mode="random_walk", ev_std=0.8, tau_s=0.5)), frames=8)
+    assert np.std([f.image.mean() for f in walk]) > 2.0
+    # motion blur and JPEG leave shape and type alone
+    frames = _render(hdmap, pose, replace(base, jpeg_quality=60))
+    assert frames[0].image.shape == (384, 640, 3)
+
+
+def test_led_flicker_dark_rate(cross4):
+    _, hdmap = cross4
+    flicker = FlickerSpec(enabled=True, pwm_hz=100.0, duty=0.35)
+    cond = Conditions(time_of_day_h=13.0, exposure=ExposureSpec(mode="constant", ev_mean=-2.0), led_flicker=flicker)
+    frames = _render(hdmap, _approach_pose(-70.0), cond, frames=60, dt=0.067, seed=3)
+    lit = [l for f in frames for l in f.lights if l.state in ("red", "green")]
+    rate = np.mean([l.flickered_dark for l in lit])
+    exposure_s = frames[0].exposure.exposure_s
+    expected = float(led_dark_frame_probability(exposure_s, 100.0, 0.35))
+    assert expected == pytest.approx(1 - 0.35 - exposure_s * 100.0)
+    assert len(lit) >= 200
+    assert rate == pytest.approx(expected, abs=0.08)
+    # without flicker no lamp ever images dark
+    steady = _render(hdmap, _approach_pose(-70.0), replace(cond, led_flicker=NO_FLICKER), frames=5)
+    assert not any(l.flickered_dark for f in steady for l in f.lights)
+
+
+def test_same_seed_same_frame(cross4):
+    _, hdmap = cross4
+    cond = Conditions(time_of_day_h=16.0)
+    a = _render(hdmap, _approach_pose(-90.0), cond, seed=5, frames=2)
+    b = _render(hdmap, _approach_pose(-90.0), cond, seed=5, frames=2)
+    assert all(np.array_equal(x.image, y.image) for x, y in zip(a, b))
+    assert [l.to_json() for l in a[1].lights] == [l.to_json() for l in b[1].lights]

@@ -1,0 +1,136 @@
+"""Ground truth of the signal heads in one frame, exact by construction.
+
+Visibility uses the depth buffer as the segmentation: a pixel of a head's unoccluded
+projection (its housing silhouette, rasterised from the projected box) is visible when the
+rendered depth there is not nearer than the head. ``visibility`` = visible pixels / pixels of
+the unoccluded projection inside the image.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from tlsim.render.camera import Camera, Pose
+from tlsim.signals import SignalState
+
+#: tlsim state -> the NTLD 4-state training label.
+STATE4 = {SignalState.RED: "red", SignalState.RED_YELLOW: "red", SignalState.YELLOW: "yellow",
+          SignalState.GREEN: "green", SignalState.OFF: "off", SignalState.UNKNOWN: "off"}
+
+#: Flag thresholds.
+OCCLUDED_BELOW = 0.8       # visibility below this -> occluded
+SMALL_BELOW_PX = 6.0       # box width below this -> small
+BLURRED_ABOVE_PX = 1.5     # motion-blur streak at the head above this -> blurred
+FLICKER_DARK_BELOW = 1e-6  # a lit lamp whose PWM was off for the whole exposure -> flickered dark
+MAX_RANGE_M = 200.0
+FACING_MIN_COS = 0.5        # heads seen more than 60 deg off their axis are not labelled
+
+
+@dataclass(frozen=True)
+class HeadTruth:
+    """Ground truth of one head in view (the labels of the dataset)."""
+
+    head_id: str
+    box: tuple[float, float, float, float]
+    state: str
+    state6: str
+    visibility: float
+    distance_m: float
+    occluded: bool
+    truncated: bool
+    blurred: bool
+    small: bool
+    flickered_dark: bool
+    relevant: bool
+    arrow: str
+    visible_px: int = 0
+    area_px: int = 0
+
+    def to_json(self) -> dict:
+        d = {k: getattr(self, k) for k in ("head_id", "state", "state6", "occluded", "truncated", "blurred",
+                                            "small", "flickered_dark", "relevant", "arrow")}
+        d["box"] = [round(float(v), 2) for v in self.box]
+        d["visibility"] = round(float(self.visibility), 3)
+        d["distance_m"] = round(float(self.distance_m), 2)
+        return d
+
+
+@dataclass
+class HeadView:
+    """Geometry of a head in this frame, computed once and shared by emission and ground truth."""
+
+    head_id: str
+    box: np.ndarray            # (4,) clipped to the image
+    silhouette: np.ndarray     # (K, 2) convex hull of the projected housing [px]
+    depth_m: float             # optical depth of the head centre [m]
+    distance_m: float
+    truncated: bool
+    center_uv: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+
+def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
+    """Heads whose front faces the camera, lie within range and project into the image."""
+    cam_pos = camera.camera_position_world(pose)
+    out = []
+    w, h = camera.intrinsics.width_px, camera.intrinsics.height_px
+    for head in heads:
+        pos = np.array(head.position)
+        to_cam = cam_pos - pos
+        dist = float(np.linalg.norm(to_cam))
+        if dist > MAX_RANGE_M or dist < 1.0:
+            continue
+        facing = np.array([math.cos(head.yaw_rad), math.sin(head.yaw_rad), 0.0])
+        if float(np.dot(facing, to_cam / dist)) < FACING_MIN_COS:
+            continue  # seen from the side or back: no readable lamps
+        corners = head.corners()
+        uv, depth, front = camera.project(corners, pose)
+        if not front.all():
+            continue
+        proj = camera.project_box(corners, pose)
+        if not bool(proj.in_view[0]):
+            continue
+        hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
+        c_uv, c_depth, _ = camera.project(pos[None], pose)
+        out.append(HeadView(head.id, proj.boxes_px[0], hull, float(c_depth[0]), dist,
+                            not bool(proj.fully_in_view[0]), c_uv[0]))
+    return out
+
+
+def visibility(view: HeadView, depth_m: np.ndarray, tolerance_m: float = 0.6) -> tuple[float, int, int]:
+    """``(visibility, visible_px, area_px)`` of a head from the depth buffer.
+
+    For heads smaller than a pixel, the pixel under the centre decides.
+    """
+    h, w = depth_m.shape
+    u0, v0, u1, v1 = view.box
+    x0, y0 = max(int(math.floor(u0)) - 1, 0), max(int(math.floor(v0)) - 1, 0)
+    x1, y1 = min(int(math.ceil(u1)) + 1, w), min(int(math.ceil(v1)) + 1, h)
+    if x1 <= x0 or y1 <= y0:
+        return 0.0, 0, 0
+    mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
+    pts = np.round((view.silhouette - [x0, y0]) * 16).astype(np.int32)
+    cv2.fillConvexPoly(mask, pts, 1, lineType=cv2.LINE_8, shift=4)
+    area = int(mask.sum())
+    region = depth_m[y0:y1, x0:x1]
+    if area == 0:
+        cu, cv_ = int(np.clip(view.center_uv[0], 0, w - 1)), int(np.clip(view.center_uv[1], 0, h - 1))
+        vis = 1.0 if depth_m[cv_, cu] >= view.depth_m - tolerance_m else 0.0
+        return vis, int(vis), 1
+    visible = int(((region >= view.depth_m - tolerance_m) & (mask > 0)).sum())
+    return visible / area, visible, area
+
+
+def motion_blur_px(camera: Camera, uv: np.ndarray, depth_m: float, speed_mps: float, exposure_s: float) -> float:
+    """Length [px] of the zoom-blur streak at ``uv`` for forward motion (radial from the principal point)."""
+    k = camera.intrinsics
+    r = math.hypot(uv[0] - k.cx, uv[1] - k.cy)
+    travel = speed_mps * exposure_s
+    return r * travel / max(depth_m - travel, 0.5)
+
+
+def state_labels(state: SignalState) -> tuple[str, str]:
+    return STATE4[state], state.name

@@ -1,0 +1,258 @@
+"""The renderer: pybullet view -> linear light with sky, haze and emissive lamps -> ISP -> frame + ground truth.
+
+One :class:`Renderer` per process (it owns a pybullet connection). Per frame:
+
+1. vehicles are mirrored from SUMO (:meth:`Renderer.sync`);
+2. pybullet renders RGB and depth from the ego camera;
+3. in linear light: sky where nothing was hit, haze by distance, scene light by the time of day;
+4. each lamp is lit or dark from its link's SUMO state; lit lamps emit (modulated by LED PWM
+   flicker over the exposure window), splatted with sub-pixel coverage and depth-tested, so
+   occluders hide them; at night vehicle head- and tail-lights emit too;
+5. the ISP applies glare, exposure/gain, bloom, blur, motion blur, noise, tone curve, JPEG;
+6. ground truth per head: box, state, visibility from the depth buffer, distance, flags.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Optional, Sequence
+
+import cv2
+import numpy as np
+
+from tlsim.hdmap.map import HDMap
+from tlsim.render import groundtruth as gt
+from tlsim.render.backend import PybulletScene, RendererName
+from tlsim.render.camera import Camera, Pose
+from tlsim.render.conditions import RealisedConditions, realise
+from tlsim.render.isp import ExposureSample, Isp, IspParams, sun_in_view
+from tlsim.render.lamps import LAMP_RGB, LENS_RGB, flicker_fraction, lamp_outline, lit_lamps
+from tlsim.render.world import build_layout
+from tlsim.scenes.schema import Conditions, Occluder
+from tlsim.signals import SignalState
+
+_SUPERSAMPLE = 4
+
+
+@dataclass
+class Frame:
+    """One camera frame.
+
+    Attributes:
+        image: ``(H, W, 3)`` uint8 RGB after the ISP.
+        t_s: simulation time [s].
+        pose: the vehicle pose the camera was at.
+        exposure: exposure time, EV and gain of the frame.
+        lights: ground truth of every head in view.
+        lamp_mask: ``(H, W)`` bool, pixels of lit lamps (after occlusion).
+    """
+
+    image: np.ndarray
+    t_s: float
+    pose: Pose
+    exposure: ExposureSample
+    lights: list[gt.HeadTruth] = field(default_factory=list)
+    lamp_mask: Optional[np.ndarray] = None
+
+
+class Renderer:
+    """Renders the ego camera of one scene.
+
+    Args:
+        hdmap: the scene's map (roads, heads).
+        conditions: the scene's sensing conditions.
+        occluders: static occluders from ``scene.yaml``.
+        seed: seeds the world layout, per-head LED phases, the exposure walk and sensor noise.
+        camera: the shared camera model (default 640x384, 40 deg).
+        renderer: ``auto`` (EGL if it loads, else TinyRenderer), ``egl`` or ``tiny``.
+        isp_params: ISP settings; JPEG quality comes from ``conditions``.
+    """
+
+    def __init__(self, hdmap: HDMap, conditions: Conditions = Conditions(), occluders: Sequence[Occluder] = (), *,
+                 seed: int = 0, camera: Optional[Camera] = None, renderer: RendererName = "auto",
+                 isp_params: Optional[IspParams] = None) -> None:
+        self.hdmap = hdmap
+        self.camera = camera or Camera()
+        self.conditions = realise(conditions)
+        self.layout = build_layout(hdmap, tuple(occluders), seed=seed)
+        self.backend = PybulletScene(self.layout, self.camera, renderer)
+        self.rng = np.random.default_rng(seed + 7919)
+        self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
+        # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
+        self.led_hz = {h.id: self.conditions.pwm_hz * float(1.0 + 0.02 * (2 * self.rng.random() - 1)) for h in hdmap.heads}
+        base = isp_params or IspParams()
+        from dataclasses import replace
+
+        self.isp = Isp(replace(base, jpeg_quality=self.conditions.jpeg_quality))
+        self._exposure: Optional[ExposureSample] = None
+        self._vehicles: list = []
+        self._sky: Optional[np.ndarray] = None
+        self._lut: Optional[np.ndarray] = None
+
+    @property
+    def renderer_name(self) -> str:
+        return self.backend.renderer_name
+
+    def close(self) -> None:
+        self.backend.close()
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def sync(self, vehicles: Iterable, around_xy: Optional[tuple[float, float]] = None) -> None:
+        """Mirror SUMO vehicles (``VehicleState``s) into the scene."""
+        self._vehicles = list(vehicles)
+        self.backend.sync_vehicles(self._vehicles, around_xy)
+
+    # ------------------------------------------------------------------ the frame
+    def capture(self, pose: Pose, t_s: float, tls_states: dict[str, str], ego_speed_mps: float = 0.0,
+                relevant_heads: Iterable[str] = ()) -> Frame:
+        """Render the frame at ``t_s`` [s] from vehicle ``pose``.
+
+        Args:
+            tls_states: SUMO state string per traffic light (``TrafficSession.all_tls_states()``).
+            ego_speed_mps: ego speed [m/s] (motion blur).
+            relevant_heads: ids of the heads that govern the ego's lane (from the HD map).
+        """
+        cond = self.conditions
+        if self._exposure is None:
+            self._exposure = cond.exposure.start(self.rng, t_s)
+        else:
+            self._exposure = cond.exposure.step(self._exposure, max(t_s - self._exposure.t_s, 0.0), self.rng)
+        exp = self._exposure
+        cap = self.backend.capture(pose)
+        lin = self._base_light(cap.rgb, cap.depth_m)
+        h, w = cap.depth_m.shape
+        lamp_mask = np.zeros((h, w), bool)
+        lamp_colors = np.zeros((h, w, 3), np.float32)
+        cam_xy = self.camera.camera_position_world(pose)[:2]
+        heads = [self.layout.heads[hd.id] for hd in self.hdmap.heads_within(cam_xy[0], cam_xy[1], gt.MAX_RANGE_M)]
+        views = gt.head_views(self.camera, pose, heads)
+        dark_by_flicker: dict[str, bool] = {}
+        in_view = {v.head_id for v in views}
+        for head in heads:
+            if head.id not in in_view:
+                continue
+            char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
+            lit = lit_lamps(char, t_s)
+            dark = False
+            for lamp, on in zip(self.layout.lamps[head.id], lit):
+                k = lamp.color_index
+                if on:
+                    frac = flicker_fraction(exp.exposure_s, t_s, self.led_phase[head.id], self.led_hz[head.id], cond.duty) if cond.flicker else 1.0
+                    dark = dark or frac < gt.FLICKER_DARK_BELOW
+                    self._splat_lamp(lin, cap.depth_m, pose, lamp, head.arrow, LAMP_RGB[k] * cond.lamp_radiance * frac,
+                                     lamp_mask if frac > 0.05 else None, lamp_colors, k)
+                else:
+                    self._splat_lamp(lin, cap.depth_m, pose, lamp, "none", LENS_RGB[k] * max(cond.illumination, 0.05), None, None, k)
+            dark_by_flicker[head.id] = dark
+        if cond.illumination < 0.3:
+            self._vehicle_lights(lin, cap.depth_m, pose)
+        sun_uv, sun_strength = self._sun(pose, cap.depth_m)
+        image = self.isp.process(lin, rng=self.rng, lamp_mask=lamp_mask, lamp_colors=lamp_colors, ev=exp.ev,
+                                 gain_db=exp.gain_db, exposure_s=exp.exposure_s, ego_speed_mps=ego_speed_mps,
+                                 sun_uv=sun_uv, sun_strength=sun_strength)
+        relevant = set(relevant_heads)
+        lights = []
+        for view in views:
+            head = self.layout.heads[view.head_id]
+            vis, vis_px, area = gt.visibility(view, cap.depth_m)
+            if area == 0:
+                continue
+            char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
+            state = SignalState.from_sumo(char)
+            s4, s6 = gt.state_labels(state)
+            bw = float(view.box[2] - view.box[0])
+            blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exp.exposure_s)
+            lights.append(gt.HeadTruth(
+                head_id=head.id, box=tuple(float(v) for v in view.box), state=s4, state6=s6, visibility=vis,
+                distance_m=view.distance_m, occluded=vis < gt.OCCLUDED_BELOW, truncated=view.truncated,
+                blurred=blur > gt.BLURRED_ABOVE_PX, small=bw < gt.SMALL_BELOW_PX,
+                flickered_dark=dark_by_flicker.get(head.id, False), relevant=head.id in relevant, arrow=head.arrow,
+                visible_px=vis_px, area_px=area))
+        return Frame(image, t_s, pose, exp, lights, lamp_mask)
+
+    # ------------------------------------------------------------------ pieces
+    def _base_light(self, rgb: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
+        cond = self.conditions
+        h, w = depth_m.shape
+        if self._sky is None or self._sky.shape[:2] != (h, w):
+            horizon = max(self.camera.intrinsics.cy, 1.0)
+            t = np.clip(np.arange(h, dtype=np.float32) / horizon, 0.0, 1.0)[:, None, None]
+            self._sky = np.broadcast_to(cond.sky_zenith * (1 - t) + cond.sky_horizon * t, (h, w, 3)).astype(np.float32)
+        if self._lut is None:
+            self._lut = (np.arange(256, dtype=np.float32) / 255.0) ** 2.2 * np.float32(cond.illumination)
+        lin = self._lut[rgb]
+        # Aerial perspective: blend towards the sky with distance; sky pixels (infinite depth)
+        # get fog = 0, i.e. exactly the sky gradient, with no separate masking pass.
+        fog = cv2.exp(np.minimum(depth_m, np.float32(1e4)) * np.float32(-1.0 / cond.haze_m))
+        lin *= fog[:, :, None]
+        lin += self._sky * (np.float32(1.0) - fog)[:, :, None]
+        return lin
+
+    def _splat_lamp(self, lin, depth_m, pose, lamp, arrow, radiance, mask, colors, k) -> None:
+        """Composite one lamp's lit (or dark-lens) area with sub-pixel coverage and a depth test."""
+        outline = lamp_outline(lamp.center, lamp.normal, lamp.radius_m, arrow)
+        uv, depth, front = self.camera.project(outline, pose)
+        if not front.all():
+            return
+        h, w = depth_m.shape
+        x0, y0 = int(math.floor(uv[:, 0].min())) - 1, int(math.floor(uv[:, 1].min())) - 1
+        x1, y1 = int(math.ceil(uv[:, 0].max())) + 2, int(math.ceil(uv[:, 1].max())) + 2
+        if x1 <= 0 or y1 <= 0 or x0 >= w or y0 >= h:
+            return
+        s = _SUPERSAMPLE
+        patch = np.zeros(((y1 - y0) * s, (x1 - x0) * s), np.float32)
+        pts = np.round((uv - [x0, y0]) * s * 16).astype(np.int32)
+        cv2.fillPoly(patch, [pts], 1.0, lineType=cv2.LINE_AA, shift=4)
+        cover = cv2.resize(patch, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
+        cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+        cover = cover[cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0]
+        visible = depth_m[cy0:cy1, cx0:cx1] >= float(depth.min()) - 0.3
+        alpha = (cover * visible)[:, :, None]
+        if not alpha.any():
+            return
+        region = lin[cy0:cy1, cx0:cx1]
+        region[:] = region * (1 - alpha) + np.asarray(radiance, np.float32) * alpha
+        if mask is not None:
+            hit = alpha[:, :, 0] > 0.2
+            mask[cy0:cy1, cx0:cx1] |= hit
+            colors[cy0:cy1, cx0:cx1][hit] = LAMP_RGB[k]
+
+    def _vehicle_lights(self, lin: np.ndarray, depth_m: np.ndarray, pose: Pose) -> None:
+        """Head- and tail-lights of nearby vehicles as small emissive discs (night and dusk)."""
+        from tlsim.render.world import LampGeometry
+
+        cam = self.camera.camera_position_world(pose)
+        for v in self._vehicles:
+            if math.hypot(v.x_m - cam[0], v.y_m - cam[1]) > 150.0:
+                continue
+            fwd = np.array([math.cos(v.yaw_rad), math.sin(v.yaw_rad), 0.0])
+            side = np.array([-fwd[1], fwd[0], 0.0])
+            front = np.array([v.x_m, v.y_m, 0.0])
+            rear = front - fwd * v.length_m
+            for base, normal, rgb, z in ((front + fwd * 0.02, fwd, (1.6, 1.5, 1.2), 0.7), (rear - fwd * 0.02, -fwd, (0.9, 0.02, 0.01), 0.9)):
+                if float(np.dot(normal, cam - base)) <= 0:
+                    continue
+                for lat in (-1.0, 1.0):
+                    c = base + side * lat * (0.5 * v.width_m - 0.3) + np.array([0, 0, z])
+                    self._splat_lamp(lin, depth_m, pose, LampGeometry(v.id, 0, c, normal, 0.1), "none", rgb, None, None, 0)
+
+    def _sun(self, pose: Pose, depth_m: np.ndarray) -> tuple[Optional[tuple[float, float]], float]:
+        cond = self.conditions
+        if cond.sun_elevation_rad <= 0.0:
+            return None, 0.0
+        rot, _ = self.camera.world_from_camera(pose)
+        sun_uv, strength = sun_in_view(rot.T @ cond.sun_dir_world, self.camera.intrinsics)
+        if sun_uv is None:
+            return None, 0.0
+        u, v = int(sun_uv[0]), int(sun_uv[1])
+        h, w = depth_m.shape
+        if 0 <= u < w and 0 <= v < h and np.isfinite(depth_m[v, u]):
+            strength *= 0.15  # the sun is behind a building or a vehicle
+        # The sun stays bright against a scene that dims at sunset; only deep twilight fades it.
+        return sun_uv, strength * min(1.0, 4.0 * cond.illumination)
