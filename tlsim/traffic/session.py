@@ -338,14 +338,16 @@ class TrafficSession:
             raise TrafficError(f"move_ego failed: {_first_line(err)}", "keep the ego near its route") from None
 
     def ego_leader(self, look_ahead_m: float = 150.0) -> Optional[tuple[str, float, float]]:
-        """The vehicle ahead of the ego on its route: ``(id, gap [m], speed [m/s])``, or ``None``."""
+        """The vehicle ahead of the ego on its route: ``(id, bumper-to-bumper gap [m], speed [m/s])``, or ``None``."""
         if not self.ego_present():
             return None
         veh = _libsumo().vehicle
         found = veh.getLeader(EGO_ID, look_ahead_m)
         if not found or not found[0]:
             return None
-        return found[0], float(found[1]), float(veh.getSpeed(found[0]))
+        # SUMO reports the gap minus the follower's minGap; add it back for bumper to bumper.
+        gap = float(found[1]) + float(veh.getMinGap(EGO_ID))
+        return found[0], gap, float(veh.getSpeed(found[0]))
 
     def ego_follower(self, look_back_m: float = 100.0) -> Optional[tuple[str, float, float]]:
         """The vehicle behind the ego on its lane: ``(id, gap [m], speed [m/s])``, or ``None``."""
@@ -356,6 +358,18 @@ class TrafficSession:
         if not found or not found[0]:
             return None
         return found[0], float(found[1]), float(veh.getSpeed(found[0]))
+
+    def ego_collisions(self) -> list[str]:
+        """Ids of the vehicles the ego collided with during the last step (SUMO's collision report)."""
+        if not self._running:
+            return []
+        out = []
+        for c in _libsumo().simulation.getCollisions():
+            if c.collider == EGO_ID:
+                out.append(c.victim)
+            elif c.victim == EGO_ID:
+                out.append(c.collider)
+        return out
 
     def ego_next_signals(self) -> list[NextSignal]:
         """Upcoming signals on the ego's route, nearest first (``vehicle.getNextTLS``)."""
