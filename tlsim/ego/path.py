@@ -19,13 +19,30 @@ class RoutePath:
             :meth:`HDMap.route_lane_path`.
     """
 
+    #: A lane change (two consecutive lanes of one edge) starts this far before the end of the
+    #: first lane [m] and takes this long [m].
+    LANE_CHANGE_LEAD_M = 60.0
+    LANE_CHANGE_LENGTH_M = 20.0
+
     def __init__(self, hdmap: HDMap, lane_ids: Sequence[str]) -> None:
         self.lane_ids = list(lane_ids)
         self._speed = [hdmap.lanes[lid].speed_mps for lid in self.lane_ids]
         pts: list[np.ndarray] = []
         owner: list[int] = []
+        skip_to = 0.0  # arclength on the next lane where a lane change lands
         for k, lid in enumerate(self.lane_ids):
-            shape = hdmap.lanes[lid].shape
+            lane = hdmap.lanes[lid]
+            shape = lane.shape
+            nxt = hdmap.lanes[self.lane_ids[k + 1]] if k + 1 < len(self.lane_ids) else None
+            if skip_to > 0:
+                shape = _cut(shape, skip_to, None)
+                skip_to = 0.0
+            if nxt is not None and nxt.edge_id == lane.edge_id and not lane.internal:
+                # Lane change: leave this lane early and join the neighbour further along.
+                already = lane.length_m - _length(shape)
+                leave = max(already, lane.length_m - self.LANE_CHANGE_LEAD_M)
+                shape = _cut(lane.shape, already, leave)
+                skip_to = min(nxt.length_m - 1.0, leave + self.LANE_CHANGE_LENGTH_M)
             if pts and np.allclose(pts[-1][-1], shape[0], atol=1e-3):
                 shape = shape[1:]
             if len(shape):
@@ -61,6 +78,20 @@ class RoutePath:
         i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
         return self.lane_ids[int(self._owner[i + 1])]
 
+    def owner_at(self, s_m: float) -> int:
+        """Index into ``lane_ids`` of the lane the path runs on at ``s_m``."""
+        s = float(np.clip(s_m, 0.0, self.length_m))
+        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        return int(self._owner[i + 1])
+
+    def segment_points(self, k: int) -> np.ndarray:
+        """The path points owned by lane ``k``, with the previous point prepended for continuity."""
+        idx = np.nonzero(self._owner == k)[0]
+        if not len(idx):
+            return np.zeros((0, 2))
+        start = max(int(idx[0]) - 1, 0)
+        return self.points[start:int(idx[-1]) + 1]
+
     def speed_limit_at(self, s_m: float) -> float:
         """Speed limit [m/s] of the lane at ``s_m``."""
         return self._speed[self.lane_ids.index(self.lane_at(s_m))]
@@ -79,3 +110,18 @@ class RoutePath:
 def heading_difference(a_rad: float, b_rad: float) -> float:
     """Smallest signed angle ``a - b`` wrapped to (-pi, pi] [rad]."""
     return (a_rad - b_rad + math.pi) % (2 * math.pi) - math.pi
+
+
+def _length(shape: np.ndarray) -> float:
+    return float(np.sum(np.hypot(*np.diff(shape, axis=0).T)))
+
+
+def _cut(shape: np.ndarray, s0: float, s1) -> np.ndarray:
+    """The part of polyline ``shape`` between arclengths ``s0`` and ``s1`` (``None`` = the end) [m]."""
+    seg = np.hypot(*np.diff(shape, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    s1 = s[-1] if s1 is None else min(float(s1), s[-1])
+    s0 = max(0.0, min(float(s0), s1))
+    inner = s[(s > s0) & (s < s1)]
+    ts = np.concatenate([[s0], inner, [s1]])
+    return np.stack([np.interp(ts, s, shape[:, 0]), np.interp(ts, s, shape[:, 1])], axis=1)
