@@ -1,0 +1,152 @@
+"""Select the ego lane's signal among the detections (paper, Fig. 2).
+
+1. From the HD map, the heads that govern the ego's next stop line on its route.
+2. Each head is projected into the current frame with the *estimated* pose and the shared
+   camera model (the orange cross of Fig. 2).
+3. A threshold radius (the orange circle) from the localization uncertainty and the distance:
+
+   With the head at camera coordinates ``(x_c, y_c, z_c)`` [m], focal length ``f`` [px] and
+   localization stds ``s_long, s_lat`` [m], ``s_yaw, s_pitch`` [rad], plus the map's head-height
+   uncertainty ``s_h`` [m], first-order error propagation gives the pixel stds::
+
+       s_u^2 = (f s_lat / z_c)^2 + (f s_yaw)^2 + (f x_c s_long / z_c^2)^2
+       s_v^2 = (f s_pitch)^2 + (f s_h / z_c)^2 + (f y_c s_long / z_c^2)^2
+
+   and ``r = clip(k sqrt(s_u^2 + s_v^2) + h_px / 2 + r_min, r_min, r_max)`` where ``h_px`` is the
+   head's projected height (a box centre may sit anywhere on it) and ``k`` = 3 (three sigma).
+4. The detection whose box centre lies inside a circle and is closest to its cross (distance
+   relative to the radius) is selected; its state is the frame's raw ego-lane state. One
+   refinement over the paper: the other heads in view (``other_heads``, e.g. the left-arrow head
+   0.5 m beside the through head on the same pole) are projected too, and a detection that lies
+   nearer to one of them than to every governing head is not taken -- at 150 m such neighbours
+   are a couple of pixels apart, well inside the circle.
+5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import numpy as np
+
+from tlsim.hdmap.model import SignalHead
+from tlsim.recognition.base import Detection
+from tlsim.render.camera import Camera, Pose
+from tlsim.selector.arbiter import ArbiterConfig, TemporalArbiter
+from tlsim.signals import SignalState
+
+
+@dataclass(frozen=True)
+class SelectorConfig:
+    """Threshold-circle parameters and the arbitration rules.
+
+    Attributes:
+        k_sigma: radius in standard deviations.
+        min_radius_px, max_radius_px: clip of the radius [px].
+        head_height_sigma_m: uncertainty of the mapped head height [m].
+        arbiter: temporal arbitration settings.
+    """
+
+    k_sigma: float = 3.0
+    min_radius_px: float = 4.0
+    max_radius_px: float = 90.0
+    head_height_sigma_m: float = 0.2
+    arbiter: ArbiterConfig = field(default_factory=ArbiterConfig)
+
+
+@dataclass(frozen=True)
+class Projection:
+    """A governing head projected with the estimated pose: cross ``uv`` [px] and circle ``radius_px``."""
+
+    head_id: str
+    uv: tuple[float, float]
+    radius_px: float
+    depth_m: float
+
+
+@dataclass(frozen=True)
+class SelectorOutput:
+    """The ego-lane state of one frame.
+
+    Attributes:
+        state: arbitrated state (UNKNOWN when nothing trustworthy is known).
+        confidence: in [0, 1].
+        age_s: seconds since a frame last confirmed ``state``.
+        raw_state: this frame's selection before arbitration (None = nothing selected).
+        chosen: the selected detection, if any.
+        projections: the crosses and circles of the governing heads.
+    """
+
+    state: SignalState
+    confidence: float
+    age_s: float
+    raw_state: Optional[SignalState]
+    chosen: Optional[Detection]
+    projections: tuple[Projection, ...]
+
+
+class EgoLaneSelector:
+    """Projects the governing heads, picks the nearest detection inside the threshold circle, arbitrates.
+
+    Args:
+        camera: the shared camera model.
+        localization_sigma: stds (long [m], lat [m], yaw [rad], pitch [rad]) of the pose estimate.
+        config: thresholds and arbitration.
+    """
+
+    def __init__(self, camera: Camera, localization_sigma: Sequence[float], config: SelectorConfig = SelectorConfig()) -> None:
+        self.camera = camera
+        self.sigma = np.asarray(localization_sigma, dtype=float)
+        self.config = config
+        self.arbiter = TemporalArbiter(config.arbiter)
+
+    def reset(self) -> None:
+        self.arbiter.reset()
+
+    def project(self, heads: Sequence[SignalHead], est_pose: Pose) -> list[Projection]:
+        """Crosses and circles of ``heads`` seen from ``est_pose`` (heads behind the camera are dropped)."""
+        if not heads:
+            return []
+        k = self.camera.intrinsics
+        f = k.fx
+        s_long, s_lat, s_yaw, s_pitch = self.sigma
+        centers = np.array([h.position for h in heads], dtype=float)
+        uv, depth, front = self.camera.project(centers, est_pose)
+        cam_pts = self.camera.world_to_camera(centers, est_pose)
+        out = []
+        for head, p_uv, z, ok, pc in zip(heads, uv, depth, front, cam_pts):
+            if not ok or z < 1.0:
+                continue
+            x_c, y_c = pc[0], pc[1]
+            su2 = (f * s_lat / z) ** 2 + (f * s_yaw) ** 2 + (f * x_c * s_long / z**2) ** 2
+            sv2 = (f * s_pitch) ** 2 + (f * self.config.head_height_sigma_m / z) ** 2 + (f * y_c * s_long / z**2) ** 2
+            h_px = f * head.height_m / z
+            r = self.config.k_sigma * math.sqrt(su2 + sv2) + 0.5 * h_px + self.config.min_radius_px
+            r = float(np.clip(r, self.config.min_radius_px, self.config.max_radius_px))
+            out.append(Projection(head.id, (float(p_uv[0]), float(p_uv[1])), r, float(z)))
+        return out
+
+    def select(self, detections: Sequence[Detection], heads: Sequence[SignalHead], est_pose: Pose, t_s: float,
+               other_heads: Sequence[SignalHead] = ()) -> SelectorOutput:
+        """The ego-lane state at ``t_s`` from this frame's detections.
+
+        Args:
+            heads: the heads that govern the ego's next stop line.
+            other_heads: other mapped heads in view; detections nearer to them are not taken.
+        """
+        projections = self.project(heads, est_pose)
+        governing = {h.id for h in heads}
+        others = self.project([h for h in other_heads if h.id not in governing], est_pose)
+        chosen, best = None, math.inf
+        for det in detections:
+            cu, cv = det.center
+            nearest_other = min((math.hypot(cu - o.uv[0], cv - o.uv[1]) for o in others), default=math.inf)
+            for p in projections:
+                d = math.hypot(cu - p.uv[0], cv - p.uv[1])
+                if d <= p.radius_px and d < nearest_other and d / p.radius_px < best:
+                    chosen, best = det, d / p.radius_px
+        raw = chosen.state if chosen is not None else None
+        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s)
+        return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
