@@ -1,0 +1,41 @@
+import pytest
+
+from tlsim.errors import TlsimError
+from tlsim.planning import Observation, load_agent
+from tlsim.signals import SignalState as S
+
+
+def obs(state, d, v, leader=None):
+    return Observation(0.0, v, 0.0, d, state, 1.0, 0.0, leader, 0.0 if leader else None, 13.89)
+
+
+def test_reference_agents_load():
+    for name in ("stop_line", "oracle", "ignore_lights"):
+        agent = load_agent(name)
+        assert agent.name == name
+    assert load_agent("oracle").wants_ground_truth and not load_agent("stop_line").wants_ground_truth
+
+
+def test_stop_line_decisions():
+    a = load_agent("stop_line")
+    assert a.act(obs(S.GREEN, 40.0, 10.0)) > 0
+    assert a.act(obs(S.RED, 20.0, 10.0)) < -2.0            # brakes for red
+    a.reset()
+    assert a.act(obs(S.YELLOW, 15.0, 13.0)) > -1.0         # dilemma zone: goes
+    a.reset()
+    assert a.act(obs(S.YELLOW, 80.0, 13.0)) < 0.0          # can stop: stops
+    assert a.act(obs(S.UNKNOWN, 10.0, 8.0)) < -2.0         # unknown: conservative
+    assert load_agent("ignore_lights").act(obs(S.RED, 10.0, 10.0)) > 0
+    assert a.act(obs(S.GREEN, 60.0, 10.0, leader=8.0)) < -1.0  # follows the leader
+
+
+def test_bad_agents(tmp_path):
+    with pytest.raises(TlsimError, match="not found"):
+        load_agent("nope")
+    f = tmp_path / "x.py"
+    f.write_text("raise RuntimeError('boom')\n")
+    with pytest.raises(TlsimError, match="boom"):
+        load_agent(str(f))
+    f.write_text("X = 1\n")
+    with pytest.raises(TlsimError, match="make_agent"):
+        load_agent(str(f))

@@ -1,0 +1,76 @@
+"""The reference stop-line planner on the ego-lane signal state.
+
+- Car following: highway-env's IDM towards the lane's speed limit and the leader.
+- RED / RED_YELLOW: a virtual standing obstacle so the bumper stops ``margin_m`` (1.5 m) before
+  the line, with a kinematic floor: when the deceleration needed to stop there,
+  ``v^2 / (2 (d - margin))``, exceeds 1 m/s^2 it is commanded (IDM alone brakes too gently at the
+  end). If even ``b_max`` cannot stop the car before the line, it goes (it is committed).
+- YELLOW: the dilemma-zone decision at yellow onset, once per yellow: stop if
+  ``d > v t_r + v^2 / (2 b)`` (it can stop comfortably), otherwise go.
+- UNKNOWN / OFF: conservative: treated as red while a stop at ``b_max`` is still possible; it
+  keeps waiting at the line until a colour is known.
+- GREEN: go.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from tlsim.ego.idm import can_stop
+from tlsim.planning.idm import HighwayEnvIdm
+from tlsim.planning.interface import Observation
+from tlsim.signals import SignalState
+
+
+@dataclass(frozen=True)
+class StopLineParams:
+    """Decision parameters: reaction time [s], comfortable and maximum deceleration [m/s^2], stop margin [m]."""
+
+    t_reaction_s: float = 1.0
+    b_comf_mps2: float = 3.0
+    b_max_mps2: float = 6.0
+    margin_m: float = 1.5
+    obey_signals: bool = True
+
+
+class StopLinePlanner:
+    """Rule-based planner (see the module docstring)."""
+
+    def __init__(self, params: StopLineParams = StopLineParams(), name: str = "stop_line", wants_ground_truth: bool = False,
+                 ego_length_m: float = 4.6) -> None:
+        self.params = params
+        self.name = name
+        self.wants_ground_truth = wants_ground_truth
+        self.idm = HighwayEnvIdm(ego_length_m)
+        self._yellow_decision: Optional[bool] = None
+
+    def reset(self) -> None:
+        self._yellow_decision = None
+
+    def act(self, obs: Observation) -> float:
+        p = self.params
+        v = obs.speed_mps
+        acc = self.idm.accel(v, obs.speed_limit_mps, obs.leader_gap_m, obs.leader_speed_mps or 0.0)
+        state = obs.signal_state
+        if state != SignalState.YELLOW:
+            self._yellow_decision = None
+        if not p.obey_signals or obs.stop_distance_m is None:
+            return acc
+        d = obs.stop_distance_m - p.margin_m
+        stop = False
+        if state in (SignalState.RED, SignalState.RED_YELLOW):
+            stop = obs.stop_distance_m > -0.5 and v * v / (2.0 * p.b_max_mps2) <= obs.stop_distance_m + 0.5
+        elif state == SignalState.YELLOW:
+            if self._yellow_decision is None:
+                self._yellow_decision = can_stop(d, v, p.t_reaction_s, p.b_comf_mps2)
+            stop = self._yellow_decision
+        elif state in (SignalState.UNKNOWN, SignalState.OFF):
+            stop = d > v * v / (2.0 * p.b_max_mps2) or v < 0.5
+        if stop and obs.stop_distance_m > -0.5:
+            acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
+            room = max(d, 0.05)
+            need = v * v / (2.0 * room)
+            if need > 1.0 or d < 0.3:
+                acc = min(acc, -need if d > 0.05 else -p.b_max_mps2)
+        return acc
