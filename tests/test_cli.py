@@ -74,30 +74,59 @@ def test_bad_duration():
     assert_one_line_error(run("tlsim.run", "--duration", "-3"), "--duration")
 
 
-def test_run_cross4_stops_at_red_then_passes_on_green(tmp_path):
-    out = tmp_path / "summary.json"
-    proc = run("tlsim.run", "--scene", "cross4", "--seed", "0", "--json", str(out))
+def test_run_cross4_writes_report_video_and_profile(tmp_path):
+    out = tmp_path / "run"
+    proc = run("tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
-    assert "next signal over time" in proc.stdout and "signals passed" in proc.stdout
-    summary = json.loads(out.read_text())
-    states = [ev["state"] for ev in summary["timeline"]]
-    assert "RED" in states and states[-1] == "GREEN"
-    assert [p["state"] for p in summary["passed"]] == ["GREEN"]
-    assert min(v for *_, v in summary["trajectory"]) < 0.1  # it stopped for the red
-    # determinism: the same seed gives the same trajectory
-    again = tmp_path / "again.json"
-    assert run("tlsim.run", "--scene", "cross4", "--seed", "0", "--json", str(again)).returncode == 0
-    assert json.loads(again.read_text())["trajectory"] == summary["trajectory"]
+    assert "score" in proc.stdout and "real-time factor" in proc.stdout
+    report = json.loads((out / "report.json").read_text())
+    for key in ("scene", "seed", "agent", "perception", "backend", "score", "red_violations", "amber_violations",
+                "stopped_correctly", "false_stops", "collisions", "hard_brakes", "route_completion",
+                "selector_accuracy", "sim_s", "wall_s", "events"):
+        assert key in report
+    assert report["red_violations"] == 0 and report["stopped_correctly"] == 1
+    assert report["selector_accuracy"] > 0.7
+    import cv2
+
+    cap = cv2.VideoCapture(str(out / "episode.mp4"))
+    assert cap.get(cv2.CAP_PROP_FRAME_COUNT) >= 400
+    ok, frame = cap.read()
+    assert ok and frame.shape == (384, 900, 3)
+    assert (out / "profile.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_run_same_seed_same_result(tmp_path):
+    reports = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        proc = run("tlsim.run", "--agent", "oracle", "--perception", "none", "--seed", "3", "--out", str(out))
+        assert proc.returncode == 0, proc.stderr
+        reports.append(json.loads((out / "report.json").read_text()))
+    for r in reports:
+        r.pop("wall_s"), r.pop("realtime_factor"), r.pop("timings_s")
+    assert reports[0] == reports[1]
+
+
+def test_unknown_agent_and_bad_agent_file(tmp_path):
+    assert_one_line_error(run("tlsim.run", "--agent", "nosuch"), "nosuch", "stop_line")
+    bad = tmp_path / "bad_agent.py"
+    bad.write_text("def make_agent():\n    class A:\n        def reset(self): pass\n        def act(self, obs): return float('nan')\n    return A()\n")
+    assert_one_line_error(run("tlsim.run", "--agent", str(bad), "--perception", "none"), "non-finite")
+
+
+def test_vitlr_without_weights_is_a_clear_error():
+    assert_one_line_error(run("tlsim.run", "--perception", "vitlr3"), "vitlr3")
 
 
 def test_run_any_network_by_path(netgenerate_grid, tmp_path):
     import os
 
     env = dict(os.environ, TLSIM_CACHE=str(tmp_path))
-    proc = subprocess.run([sys.executable, "-m", "tlsim.run", "--scene", str(netgenerate_grid), "--duration", "40"],
+    proc = subprocess.run([sys.executable, "-m", "tlsim.run", "--scene", str(netgenerate_grid), "--duration", "20",
+                           "--agent", "oracle", "--perception", "none", "--out", str(tmp_path / "grid")],
                           capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert "next signal over time" in proc.stdout
+    assert json.loads((tmp_path / "grid" / "report.json").read_text())["collisions"] == 0
 
 
 def test_hdmap_show_cli(tmp_path):

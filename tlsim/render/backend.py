@@ -98,11 +98,13 @@ class PybulletScene:
             elif renderer == "egl":
                 self.close()
                 raise TlsimError("pybullet's EGL renderer plugin did not load", "install Mesa's libegl1 and libgl1-mesa-dri, or use renderer: tiny")
-        self._build_static(layout)
+        with _quiet_stdout():
+            self._build_static(layout)
         self._pool: dict[tuple, list[int]] = {}
         self._assigned: dict[str, int] = {}
         self._body_key: dict[int, tuple] = {}
         self._shapes: dict[tuple, int] = {}
+        self._warm = False
         offset = TINY_RENDERER_OFFSET_PX if self.renderer_name == "tiny" else (0.0, 0.0)
         self._projection = camera.projection_matrix(near_m, far_m, offset_px=offset)
 
@@ -155,7 +157,9 @@ class PybulletScene:
                                          physicsClientId=self.client)
                 if vs < 0:
                     raise TlsimError(f"pybullet could not load the {material} mesh", "report this as a bug")
-                self.static_bodies.append(p.createMultiBody(baseVisualShapeIndex=vs, physicsClientId=self.client))
+                body = p.createMultiBody(baseVisualShapeIndex=vs, physicsClientId=self.client)
+                p.changeVisualShape(body, -1, specularColor=[0.0, 0.0, 0.0], physicsClientId=self.client)
+                self.static_bodies.append(body)
         finally:
             shutil.rmtree(folder, ignore_errors=True)
 
@@ -217,6 +221,8 @@ class PybulletScene:
                 else:
                     shape = self._vehicle_shape(kind, v.length_m, v.width_m, v.height_m, paint)
                     body = p.createMultiBody(baseVisualShapeIndex=shape, basePosition=[0, 0, HIDDEN_Z], physicsClientId=self.client)
+                    # The GL renderer's default specular makes white hot spots on flat boxes.
+                    p.changeVisualShape(body, -1, specularColor=[0.05, 0.05, 0.05], physicsClientId=self.client)
                     self._body_key[body] = key
                 self._assigned[vid] = body
             cx, cy = v.center_xy
@@ -231,6 +237,10 @@ class PybulletScene:
         cam = self.camera
         w, h = cam.intrinsics.width_px, cam.intrinsics.height_px
         renderer = p.ER_BULLET_HARDWARE_OPENGL if self.renderer_name == "egl" else p.ER_TINY_RENDERER
+        if not self._warm:  # the EGL plugin prints its GL strings on the first render
+            with _quiet_stdout():
+                p.getCameraImage(8, 8, renderer=renderer, physicsClientId=self.client)
+            self._warm = True
         out = p.getCameraImage(w, h, viewMatrix=cam.view_matrix(pose), projectionMatrix=self._projection,
                                renderer=renderer, flags=p.ER_NO_SEGMENTATION_MASK, shadow=0,
                                lightDirection=[0.4, -0.3, 1.0], lightAmbientCoeff=0.55, lightDiffuseCoeff=0.5,

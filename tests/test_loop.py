@@ -1,0 +1,77 @@
+"""Closed-loop behaviour on cross4: the oracle agent stops at every red, ignore_lights runs one."""
+
+from dataclasses import replace
+
+import pytest
+
+from tlsim.errors import TlsimError
+from tlsim.hdmap import HDMap
+from tlsim.loop import ClosedLoop
+from tlsim.planning import load_agent
+from tlsim.recognition import OracleRecognizer
+from tlsim.scenes import load_scene
+from tlsim.signals import SignalState
+
+
+@pytest.fixture(scope="module")
+def cross4():
+    scene = load_scene("cross4")
+    return scene, HDMap.from_scene(scene)
+
+
+def _run(cross4, agent, seed, depart_s, recognizer=None, duration_s=60.0):
+    scene, hdmap = cross4
+    ego = replace(scene.spec.ego, depart_s=depart_s)
+    return ClosedLoop(scene, hdmap, load_agent(agent), recognizer, seed=seed, duration_s=duration_s, ego=ego).run()
+
+
+@pytest.mark.parametrize("seed,depart_s", [(0, 20.0), (1, 35.0), (1, 120.0), (2, 120.0), (3, 60.0)])
+def test_oracle_agent_stops_at_every_red(cross4, seed, depart_s):
+    result = _run(cross4, "oracle", seed, depart_s)
+    s = result.summary
+    assert s["red_violations"] == 0 and s["collisions"] == 0
+    met_red = any(r.true_state == SignalState.RED and r.stop_distance_m is not None and r.stop_distance_m < 40
+                  for r in result.records)
+    if met_red:
+        assert s["stopped_correctly"] >= 1
+    stops = [e for e in s["events"] if e["kind"] == "stopped_correctly"]
+    assert len(stops) == s["stopped_correctly"]
+
+
+def test_ignore_lights_runs_the_red(cross4):
+    s = _run(cross4, "ignore_lights", 1, 120.0).summary
+    assert s["red_violations"] >= 1
+    assert s["score"] < 0.75
+
+
+def test_camera_loop_with_oracle_recognizer(cross4):
+    """The full camera path: render -> oracle detections -> HD-map selector -> stop_line planner."""
+    result = _run(cross4, "stop_line", 0, 20.0, recognizer=OracleRecognizer(), duration_s=30.0)
+    s = result.summary
+    assert s["red_violations"] == 0 and s["stopped_correctly"] == 1
+    assert result.selector["accuracy"] > 0.8
+    assert sum(result.timings.values()) > 0 and result.timings["render"] > 0
+
+
+def test_same_seed_same_trajectory(cross4):
+    a = _run(cross4, "oracle", 4, 30.0, duration_s=20.0)
+    b = _run(cross4, "oracle", 4, 30.0, duration_s=20.0)
+    assert [(r.t_s, r.x_m, r.y_m, r.speed_mps) for r in a.records] == [(r.t_s, r.x_m, r.y_m, r.speed_mps) for r in b.records]
+
+
+def test_nan_action_is_a_clear_error(cross4, tmp_path):
+    scene, hdmap = cross4
+
+    class Bad:
+        name, wants_ground_truth = "bad", False
+
+        def reset(self):
+            pass
+
+        def act(self, obs):
+            return float("nan")
+
+    loop = ClosedLoop(scene, hdmap, Bad(), None, seed=0, duration_s=5.0)
+    with pytest.raises(TlsimError, match="non-finite"):
+        loop.run()
+    assert loop.session is None  # closed after the error
