@@ -33,6 +33,8 @@ suite: install
 
 bench: install
 	$(BIN)/python -m tlsim.bench traffic --json out/bench/traffic.json
+	$(BIN)/python -m tlsim.bench render --json out/bench/render.json
+	$(BIN)/python -m tlsim.bench loop --json out/bench/loop.json
 
 clean-venv:
 	rm -rf $(VENV)

@@ -21,6 +21,10 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--frames", type=int, default=100)
     render.add_argument("--seed", type=int, default=0)
     render.add_argument("--json", default=None, metavar="PATH")
+    loop = sub.add_parser("loop", help="real-time factor of the closed loop per backend, with the time split")
+    loop.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
+    loop.add_argument("--seed", type=int, default=0)
+    loop.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     from tlsim.fsutil import atomic_write_text
 
@@ -29,6 +33,10 @@ def main(argv: list[str] | None = None) -> int:
             from tlsim.bench.traffic import bench_traffic
 
             result = bench_traffic(args.scene, seed=args.seed, steps=args.steps)
+        elif args.target == "loop":
+            from tlsim.bench.loop import bench_loop
+
+            result = bench_loop(duration_s=args.duration, seed=args.seed)
         elif args.target == "render":
             from tlsim.bench.render import bench_render
 
