@@ -91,6 +91,9 @@ class ClosedLoop:
         conditions: override of the scene's conditions.
         duration_s: episode length after the ego departs [s] (default the scene's).
         renderer: ``auto``, ``egl`` or ``tiny``.
+        signal_model: a perception error model (``select(true_state, distance_m, t_s)``) used instead of
+            camera + recognizer + selector, e.g. the gym env's noisy oracle.
+        render: render camera frames (default: when there is a recognizer).
         keep_frames: keep every rendered frame in the records; otherwise each record's frame is
             handed to ``run``'s progress callback and then dropped.
     """
@@ -98,7 +101,7 @@ class ClosedLoop:
     def __init__(self, scene: Scene, hdmap: HDMap, agent, recognizer, seed: int = 0,
                  conditions: Optional[Conditions] = None, duration_s: Optional[float] = None,
                  renderer: str = "auto", keep_frames: bool = False, ego: Optional[EgoRoute] = None,
-                 camera: Optional[Camera] = None) -> None:
+                 camera: Optional[Camera] = None, signal_model=None, render: Optional[bool] = None) -> None:
         self.scene, self.hdmap, self.agent, self.recognizer = scene, hdmap, agent, recognizer
         self.seed = int(seed)
         self.conditions = conditions or scene.spec.conditions
@@ -107,6 +110,10 @@ class ClosedLoop:
         self.keep_frames = keep_frames
         self.camera = camera or Camera()
         self.ego_spec = ego or scene.spec.ego or auto_ego_route(hdmap, self.seed)
+        self.signal_model = signal_model
+        self.render = (recognizer is not None) if render is None else bool(render)
+        self._pending = None
+        self.last_frame: Optional[Frame] = None
         self.session: Optional[TrafficSession] = None
         self.renderer: Optional[Renderer] = None
         self.records: list[StepRecord] = []
@@ -116,7 +123,7 @@ class ClosedLoop:
     def reset(self) -> None:
         self.close()
         self.session = TrafficSession(self.scene, SessionConfig(seed=self.seed), ego=self.ego_spec).start()
-        if self.recognizer is not None:
+        if self.render:
             try:
                 self.renderer = Renderer(self.hdmap, self.conditions, self.scene.spec.occluders, seed=self.seed,
                                          renderer=self.renderer_name, camera=self.camera)
@@ -130,7 +137,8 @@ class ClosedLoop:
         self.stats = SelectorStats()
         if self.recognizer is not None:
             self.recognizer.reset()
-        self.agent.reset()
+        if self.agent is not None:
+            self.agent.reset()
         self.records = []
         self.timings = dict.fromkeys(self.timings, 0.0)
         self.ego: Optional[EgoVehicle] = None
@@ -167,7 +175,7 @@ class ClosedLoop:
 
     @property
     def done(self) -> bool:
-        return (self.session is None or self.session.time_s >= self.end_t - 1e-9 or self.ego.finished
+        return (self.session is None or not self.session.running or self.session.time_s >= self.end_t - 1e-9 or self.ego.finished
                 or self.session.ego_arrived)
 
     # ------------------------------------------------------------------ one step
@@ -178,7 +186,31 @@ class ClosedLoop:
         pos, _ = lane_position(self.hdmap.lanes[lane], x, y)
         return self.hdmap.next_stop(lane, pos, self.route)
 
-    def step(self) -> StepRecord:
+    def observe(self) -> Observation:
+        """Advance SUMO one step, render, perceive and select; returns what the planner sees.
+
+        Call :meth:`apply` with the planner's acceleration before the next ``observe``. A SUMO
+        failure is raised as :class:`TrafficError`; ``reset()`` recovers.
+        """
+        return self._guard(self._observe)
+
+    def _guard(self, fn, *args):
+        from tlsim.errors import TlsimError
+        from tlsim.traffic.session import is_sumo_error
+
+        if self.session is None or not self.session.running:
+            raise TrafficError("the simulation is not running", "call reset() to start a new episode")
+        try:
+            return fn(*args)
+        except TlsimError:
+            raise
+        except Exception as err:
+            if is_sumo_error(err):
+                raise TrafficError(f"SUMO failed: {str(err).splitlines()[0] if str(err) else type(err).__name__}",
+                                   "call reset() to start a new episode") from None
+            raise
+
+    def _observe(self) -> Observation:
         s, ego, T = self.session, self.ego, self.timings
         t0 = time.perf_counter()
         s.step()
@@ -207,10 +239,14 @@ class ClosedLoop:
         true_state = None
         if stop is not None:
             true_state = SignalState.from_sumo(tls[stop.link.tls_id][stop.link.index])
-            # Without a camera there is no selector to score; beyond SELECTOR_RANGE_M the heads are
-            # too small for any camera, so those frames are not scored either.
-            if self.recognizer is not None and stop.distance_m <= SELECTOR_RANGE_M:
-                self.stats.update(true_state, out.state)
+        if self.signal_model is not None:
+            # A perception error model stands in for camera + recognizer + selector.
+            out = self.signal_model.select(true_state, None if stop is None else stop.distance_m, t_s)
+        if stop is not None and (self.recognizer is not None or self.signal_model is not None) \
+                and stop.distance_m <= SELECTOR_RANGE_M:
+            # Without perception there is no selector to score; beyond SELECTOR_RANGE_M the heads
+            # are too small for any camera, so those frames are not scored either.
+            self.stats.update(true_state, out.state)
         t4 = time.perf_counter()
         # The planner's distance to the line comes from localization: the true distance less the
         # longitudinal error of the estimate.
@@ -223,9 +259,24 @@ class ClosedLoop:
         lane = self.hdmap.lanes[ego.lane_id]
         obs = Observation(t_s, ego.speed_mps, ego.accel_mps2, stop_d, state, conf, age,
                           None if leader is None else leader[1], None if leader is None else leader[2], lane.speed_mps)
-        accel = checked_action(self.agent.act(obs), getattr(self.agent, "name", "agent"))
+        for key, dt in (("traffic", t1 - t0), ("render", t2 - t1), ("perception", t3 - t2), ("selector", t4 - t3)):
+            T[key] += dt
+        self._pending = (t_s, tls, vehicles, leader, collided, stop, true_state, out, frame, detections)
+        self.last_frame = frame
+        return obs
+
+    def apply(self, accel_mps2: float) -> StepRecord:
+        """Move the ego with ``accel_mps2`` [m/s^2], mirror it into SUMO and judge the step."""
+        return self._guard(self._apply, accel_mps2)
+
+    def _apply(self, accel_mps2: float) -> StepRecord:
+        if self._pending is None:
+            raise TrafficError("apply() called before observe()", "call observe() first in every step")
+        t_s, tls, vehicles, leader, collided, stop, true_state, out, frame, detections = self._pending
+        self._pending = None
+        s, ego, T = self.session, self.ego, self.timings
         t5 = time.perf_counter()
-        ego.step(accel, self._dt)
+        ego.step(accel_mps2, self._dt)
         fx, fy = ego.front_xy
         if not self.done:
             s.move_ego(fx, fy, ego.yaw_rad, ego.speed_mps, lane_id=ego.lane_id)
@@ -236,15 +287,20 @@ class ClosedLoop:
             collision=collided, route_progress_m=max(0.0, ego.front_s_m - self.start_s),
             route_length_m=max(ego.path.length_m - self.start_s, 1.0))
         events = self.judge.update(sample)
-        t6 = time.perf_counter()
-        for key, dt in (("traffic", t1 - t0), ("render", t2 - t1), ("perception", t3 - t2), ("selector", t4 - t3),
-                        ("agent", t5 - t4), ("judge", t6 - t5)):
-            T[key] += dt
+        T["judge"] += time.perf_counter() - t5
         rec = StepRecord(t_s, fx, fy, ego.yaw_rad, ego.speed_mps, ego.accel_mps2,
                          None if stop is None else stop.distance_m, true_state, out,
                          frame, vehicles, tls, detections, events)
         self.records.append(rec)
         return rec
+
+    def step(self) -> StepRecord:
+        """One full step with the loop's own agent."""
+        obs = self.observe()
+        t = time.perf_counter()
+        accel = checked_action(self.agent.act(obs), getattr(self.agent, "name", "agent"))
+        self.timings["agent"] += time.perf_counter() - t
+        return self.apply(accel)
 
     def run(self, progress: Optional[Callable[[StepRecord], None]] = None) -> EpisodeResult:
         """Reset, run to the end, close; returns the result."""

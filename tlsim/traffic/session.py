@@ -183,6 +183,7 @@ class TrafficSession:
     @property
     def time_s(self) -> float:
         """Current simulation time [s]."""
+        self._require_running()
         return _libsumo().simulation.getTime()
 
     @property
@@ -235,6 +236,7 @@ class TrafficSession:
 
     def all_tls_states(self) -> dict[str, str]:
         """State strings of every traffic light, keyed by id."""
+        self._require_running()
         tl = _libsumo().trafficlight
         return {t: tl.getRedYellowGreenState(t) for t in tl.getIDList()}
 
@@ -290,6 +292,7 @@ class TrafficSession:
 
     def vehicle_count(self) -> int:
         """Vehicles in the network now (the ego included)."""
+        self._require_running()
         return _libsumo().vehicle.getIDCount()
 
     # ------------------------------------------------------------------ ego
@@ -300,6 +303,8 @@ class TrafficSession:
 
     def ego_present(self) -> bool:
         """True while the ego is in the network (after insertion, before arrival)."""
+        if not self._running:
+            return False
         return self._ego_seen and not self._ego_arrived and EGO_ID in _libsumo().vehicle.getIDList()
 
     @property
@@ -307,7 +312,7 @@ class TrafficSession:
         """True once the ego reached the end of its route."""
         return self._ego_arrived
 
-    def ego_state(self) -> Optional[VehicleState]:
+    def ego_state(self) -> Optional[VehicleState]:  # noqa: D401
         """The ego's state as SUMO holds it, or ``None`` when it is not in the network."""
         if not self.ego_present():
             return None
@@ -441,3 +446,8 @@ def load_net_check(net_file: Path) -> None:
     """Raise :class:`NetworkError` if ``net_file`` is missing (cheap check before starting SUMO)."""
     if not Path(net_file).is_file():
         raise NetworkError(f"network {net_file} does not exist", "check the path or rebuild the scene")
+
+
+def is_sumo_error(err: BaseException) -> bool:
+    """True for libsumo's own exception types (TraCIException, FatalTraCIError)."""
+    return type(err).__module__.startswith("libsumo")
