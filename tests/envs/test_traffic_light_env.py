@@ -1,0 +1,127 @@
+"""The gymnasium contract of tlsim/TrafficLight-v0, as a user would run it."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import tlsim  # noqa: F401  (registers the env)
+from tlsim.errors import ConfigError, TlsimError
+
+FAST = {"perception": "noisy-oracle", "time_limit_s": 20.0}
+
+
+def make(**config):
+    return gym.make("tlsim/TrafficLight-v0", config={**FAST, **config})
+
+
+def test_registered_and_configurable():
+    env = make(action={"type": "discrete"})
+    assert isinstance(env.action_space, gym.spaces.Discrete) and env.action_space.n == 3
+    env.close()
+    with pytest.raises(ConfigError, match="unknown key 'rewardz'"):
+        gym.make("tlsim/TrafficLight-v0", config={"rewardz": {}})
+    with pytest.raises(ConfigError, match="reward.speed"):
+        gym.make("tlsim/TrafficLight-v0", config={"reward": {"speed": 1.0}})
+
+
+def test_check_env_state_mode():
+    env = make()
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_check_env_camera_mode_and_render():
+    env = gym.make("tlsim/TrafficLight-v0", config={"perception": "oracle", "observation": {"type": "camera"},
+                                                      "time_limit_s": 5.0}, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, _ = env.reset(seed=1)
+    assert obs["image"].shape == (384, 640, 3) and obs["image"].dtype == np.uint8 and obs["image"].mean() > 20
+    obs, reward, term, trunc, info = env.step(np.array([1.0], np.float32))
+    frame = env.render()
+    assert frame.shape == (384, 900, 3) and frame.dtype == np.uint8
+    assert set(info["rewards"]) >= {"progress", "comfort", "red_violation", "stopped_correctly"}
+    env.close()
+
+
+def _rollout(seed, steps=60):
+    env = make()
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for k in range(steps):
+        obs, reward, term, trunc, info = env.step(np.array([0.5 if k < 30 else -1.0], np.float32))
+        out.append((obs, reward))
+        if term or trunc:
+            break
+    env.close()
+    return out
+
+
+def _flat(rollout):
+    flat = []
+    for item in rollout:
+        obs = item[0] if isinstance(item, tuple) else item
+        flat.append(np.concatenate([np.ravel(v) for _, v in sorted(obs.items())]))
+        if isinstance(item, tuple):
+            flat.append(np.array([item[1]]))
+    return np.concatenate(flat)
+
+
+def test_same_seed_same_observations():
+    assert np.array_equal(_flat(_rollout(7)), _flat(_rollout(7)))
+    assert not np.array_equal(_flat(_rollout(7)), _flat(_rollout(8)))
+
+
+def test_reward_breakdown_and_episode_end():
+    env = make(time_limit_s=4.0)
+    env.reset(seed=0)
+    total, steps, trunc = 0.0, 0, False
+    while not trunc:
+        _, reward, term, trunc, info = env.step(np.array([1.0], np.float32))
+        assert reward == pytest.approx(sum(info["rewards"].values()))
+        total += reward
+        steps += 1
+        assert not term
+    assert info["rewards"]["progress"] > 0 and 55 <= steps <= 65
+    env.close()
+
+
+def test_bad_actions():
+    env = make()
+    env.reset(seed=0)
+    with pytest.raises(TlsimError, match="finite"):
+        env.step(np.array([np.nan], np.float32))
+    env.close()
+
+
+def test_reset_recovers_after_a_sumo_error():
+    env = make()
+    env.reset(seed=0)
+    env.unwrapped.loop.session.close()  # SUMO gone under the env, as after a crash
+    with pytest.raises(TlsimError):
+        env.step(np.array([0.0], np.float32))
+    obs, _ = env.reset(seed=0)
+    obs, *_ = env.step(np.array([0.0], np.float32))
+    assert obs["speed"][0] >= 0
+    env.close()
+
+
+def test_async_vector_env():
+    envs = gym.vector.AsyncVectorEnv([lambda: make() for _ in range(2)])
+    obs, _ = envs.reset(seed=[1, 2])
+    for _ in range(15):
+        obs, rewards, term, trunc, infos = envs.step(np.full((2, 1), 0.5, np.float32))
+    assert obs["speed"].shape == (2, 1) and np.all(np.isfinite(rewards))
+    envs.close()
+
+
+def test_ppo_smoke():
+    from stable_baselines3 import PPO
+
+    env = make(time_limit_s=10.0)
+    model = PPO("MultiInputPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0, verbose=0, device="cpu")
+    model.learn(total_timesteps=128)
+    obs, _ = env.reset(seed=3)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(action)
+    env.close()

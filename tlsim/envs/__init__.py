@@ -1,0 +1,1 @@
+"""Gymnasium environments (registered in :mod:`tlsim`)."""

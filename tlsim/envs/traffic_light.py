@@ -1,0 +1,278 @@
+"""``tlsim/TrafficLight-v0``: does a planner stop correctly at traffic lights, given realistic perception?
+
+## Description
+The ego drives its route through a SUMO-simulated, signal-controlled scene (default cross4)
+while an agent commands its longitudinal acceleration. Perception of the ego-lane signal comes
+from ``oracle`` (renderer ground truth through the camera, the recognizer interface and the
+HD-map selector), ``noisy-oracle`` (a seeded error model fitted from a recognizer's closed-loop
+selector confusion; no rendering, fast) or ``vitlr`` (the full ViTLR stack, once deployed).
+Scoring is the same judge as ``python -m tlsim.run``.
+
+## Action space
+``continuous`` (default): ``Box([-6], [3])`` longitudinal acceleration [m/s^2].
+``discrete``: ``Discrete(3)`` meta-actions brake / hold / accelerate, mapped to
+``config["action"]["accelerations"]`` [m/s^2]. NaN or infinite actions raise an error.
+
+## Observation space
+``state``: a ``Dict`` of float32 arrays of shape (1,) unless noted:
+``speed`` [m/s], ``acceleration`` [m/s^2], ``stop_distance`` [m] to the next signalized stop line
+(1000 when none ahead), ``signal`` (6,) one-hot over RED, YELLOW, RED_YELLOW, GREEN, OFF, UNKNOWN
+(the perceived ego-lane state), ``signal_confidence`` [0, 1], ``signal_age`` [s] (clipped at 100),
+``leader_gap`` [m] (1000 when none), ``leader_speed`` [m/s], ``speed_limit`` [m/s], ``time`` [s] since
+the episode began. ``camera`` adds ``image``: uint8 (384, 640, 3) RGB.
+
+## Rewards
+Per step, with the weights in ``config["reward"]``: ``progress`` x metres driven along the route,
+``-comfort`` x |change of acceleration| [m/s^2], and for each judge event this step
+``-red_violation``, ``-amber_violation``, ``-collision``, ``-false_stop``, ``-hard_brake`` and
+``+stopped_correctly``. The per-term breakdown is ``info["rewards"]`` (highway-env's convention);
+the judge's events are ``info["events"]`` and its running summary ``info["judge"]``.
+
+## Episode end
+Terminates at the route's end, on a collision, and on a red-light violation when
+``terminate_on_red``. Truncates at ``time_limit_s`` seconds.
+
+## Arguments
+``gymnasium.make("tlsim/TrafficLight-v0", config={...}, render_mode="rgb_array")``; ``config``
+overrides :meth:`TrafficLightEnv.default_config` (unknown keys are an error). ``render()`` returns
+the ``tlsim.run`` overlay frame (camera with detections, map crosses and circles, selected vs true
+state, and the top-down panel). One SUMO simulation per process: vectorise with
+``gymnasium.vector.AsyncVectorEnv``.
+
+## Version history
+* v0: first release.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from tlsim.errors import ConfigError, TlsimError
+from tlsim.signals import SignalState
+
+NONE_DISTANCE_M = 1000.0
+
+
+def _merge(base: dict, override: dict, path: str = "") -> dict:
+    out = copy.deepcopy(base)
+    for key, value in (override or {}).items():
+        full = f"{path}{key}"
+        if key not in base:
+            raise ConfigError(f"TrafficLight-v0 config: unknown key '{full}'", f"valid keys here are: {', '.join(base)}")
+        if isinstance(base[key], dict) and base[key] and isinstance(value, dict):
+            out[key] = _merge(base[key], value, full + ".")
+        else:
+            out[key] = value
+    return out
+
+
+class _Passive:
+    """Stands in for an agent: the env feeds the actions."""
+
+    name, wants_ground_truth = "env", False
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs) -> float:  # pragma: no cover - the env calls loop.apply directly
+        return 0.0
+
+
+class TrafficLightEnv(gym.Env):
+    """See the module docstring: it is the manual."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
+
+    def __init__(self, config: Optional[dict] = None, render_mode: Optional[str] = None) -> None:
+        self.config = _merge(self.default_config(), config or {})
+        if render_mode not in (None, "rgb_array"):
+            raise ConfigError(f"render_mode {render_mode!r} is not supported", "use render_mode='rgb_array' or None")
+        self.render_mode = render_mode
+        c = self.config
+        if c["observation"]["type"] not in ("state", "camera"):
+            raise ConfigError(f"observation.type {c['observation']['type']!r} is unknown", "use 'state' or 'camera'")
+        if c["action"]["type"] not in ("continuous", "discrete"):
+            raise ConfigError(f"action.type {c['action']['type']!r} is unknown", "use 'continuous' or 'discrete'")
+        if c["perception"] not in ("oracle", "noisy-oracle", "vitlr"):
+            raise ConfigError(f"perception {c['perception']!r} is unknown", "use 'oracle', 'noisy-oracle' or 'vitlr'")
+        if not c["time_limit_s"] > 0:
+            raise ConfigError("time_limit_s must be > 0", "set a positive time limit")
+        obs = {
+            "speed": spaces.Box(0.0, 40.0, (1,), np.float32),
+            "acceleration": spaces.Box(-10.0, 10.0, (1,), np.float32),
+            "stop_distance": spaces.Box(-50.0, NONE_DISTANCE_M, (1,), np.float32),
+            "signal": spaces.Box(0.0, 1.0, (len(SignalState),), np.float32),
+            "signal_confidence": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "signal_age": spaces.Box(0.0, 100.0, (1,), np.float32),
+            "leader_gap": spaces.Box(0.0, NONE_DISTANCE_M, (1,), np.float32),
+            "leader_speed": spaces.Box(0.0, 40.0, (1,), np.float32),
+            "speed_limit": spaces.Box(0.0, 40.0, (1,), np.float32),
+            "time": spaces.Box(0.0, 1e5, (1,), np.float32),
+        }
+        if c["observation"]["type"] == "camera":
+            obs["image"] = spaces.Box(0, 255, (384, 640, 3), np.uint8)
+        self.observation_space = spaces.Dict(obs)
+        if c["action"]["type"] == "continuous":
+            self.action_space = spaces.Box(-6.0, 3.0, (1,), np.float32)
+        else:
+            self.action_space = spaces.Discrete(len(c["action"]["accelerations"]))
+        self._scene = self._hdmap = None
+        self.loop = None
+        self._last_record = None
+
+    @staticmethod
+    def default_config() -> dict:
+        """The default configuration (highway-env style); ``config=`` overrides it key by key."""
+        return {
+            "scene": "cross4",
+            "seed": None,
+            "conditions": None,
+            "ego": "scene",
+            "traffic_density": 1.0,
+            "observation": {"type": "state"},
+            "action": {"type": "continuous", "accelerations": [-4.0, 0.0, 2.0]},
+            "perception": "noisy-oracle",
+            "perception_backend": "rknn",
+            "noise_params": None,
+            "reward": {"progress": 0.05, "comfort": 0.02, "red_violation": 10.0, "amber_violation": 3.0,
+                       "collision": 10.0, "false_stop": 1.0, "hard_brake": 0.5, "stopped_correctly": 1.0},
+            "time_limit_s": 60.0,
+            "terminate_on_red": False,
+            "renderer": "auto",
+        }
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        from dataclasses import replace
+
+        from tlsim.hdmap.map import HDMap
+        from tlsim.hdmap.routes import auto_ego_route
+        from tlsim.loop import ClosedLoop
+        from tlsim.scenes import load_scene
+
+        c = self.config
+        if self._scene is None:
+            scene = load_scene(c["scene"])
+            scene = replace(scene, spec=replace(scene.spec, traffic=replace(scene.spec.traffic, scale=float(c["traffic_density"]))))
+            self._scene, self._hdmap = scene, HDMap.from_scene(scene)
+        ep_seed = seed if seed is not None else (c["seed"] if c["seed"] is not None else int(self.np_random.integers(2**31 - 1)))
+        ego = None if c["ego"] == "scene" else auto_ego_route(self._hdmap, ep_seed, approach_m=220.0, depart_s=10.0)
+        if c["ego"] not in ("scene", "random"):
+            raise ConfigError(f"ego {c['ego']!r} is unknown", "use 'scene' or 'random'")
+        recognizer, signal_model = self._perception()
+        render = c["observation"]["type"] == "camera" or recognizer is not None or self.render_mode == "rgb_array"
+        if self.loop is not None:
+            self.loop.close()
+        self.loop = ClosedLoop(self._scene, self._hdmap, _Passive(), recognizer, seed=ep_seed, duration_s=c["time_limit_s"],
+                               renderer=c["renderer"], ego=ego, signal_model=signal_model, render=render)
+        if c["conditions"]:
+            from tlsim.render.presets import load_conditions
+
+            heading = self._hdmap.lanes[self.loop.ego_spec.start_lane].heading_at_end()
+            self.loop.conditions = load_conditions(c["conditions"], self._scene.spec.conditions, heading)
+        self.loop.reset()
+        self._t0 = self.loop.session.time_s
+        self._progress = 0.0
+        self._last_accel = 0.0
+        self._obs = self.loop.observe()
+        return self._observation(self._obs), {"seed": ep_seed, "route": list(self.loop.route)}
+
+    def step(self, action):
+        if self.loop is None or self.loop.session is None:
+            raise TlsimError("step() called before reset() (or after a failure)", "call env.reset() first")
+        accel = self._accel(action)
+        c = self.config
+        try:
+            rec = self.loop.apply(accel)
+        except TlsimError:
+            self.loop.close()
+            raise
+        self._last_record = rec
+        progress = max(0.0, self.loop.ego.front_s_m - self.loop.start_s)
+        w = c["reward"]
+        rewards = {"progress": w["progress"] * (progress - self._progress),
+                   "comfort": -w["comfort"] * abs(rec.accel_mps2 - self._last_accel)}
+        self._progress, self._last_accel = progress, rec.accel_mps2
+        kinds = [e.kind for e in rec.events]
+        for kind in ("red_violation", "amber_violation", "collision", "false_stop", "hard_brake"):
+            rewards[kind] = -w[kind] * kinds.count(kind)
+        rewards["stopped_correctly"] = w["stopped_correctly"] * kinds.count("stopped_correctly")
+        reward = float(sum(rewards.values()))
+        terminated = bool(self.loop.ego.finished or self.loop.session.ego_arrived or "collision" in kinds
+                          or (c["terminate_on_red"] and "red_violation" in kinds))
+        truncated = bool(not terminated and self.loop.session.time_s - self._t0 >= c["time_limit_s"] - 1e-9)
+        if not (terminated or truncated):
+            self._obs = self.loop.observe()
+        info = {"rewards": rewards, "events": [e.to_dict() for e in rec.events], "judge": self.loop.judge.summary(),
+                "true_state": None if rec.true_state is None else rec.true_state.name, "t_s": rec.t_s}
+        return self._observation(self._obs), reward, terminated, truncated, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        import cv2
+
+        from tlsim.viz.overlay import camera_overlay, topdown_panel
+
+        rec = self._last_record
+        frame = self.loop.last_frame if self.loop is not None else None
+        if rec is None or frame is None:
+            return np.zeros((384, 640 + 260, 3), np.uint8)
+        cam = camera_overlay(frame.image, rec)
+        panel = topdown_panel(self._hdmap, rec, rec.vehicles or [], rec.tls_states or {}, cam.shape[0])
+        return cv2.cvtColor(np.hstack([cam, panel]), cv2.COLOR_BGR2RGB)
+
+    def close(self) -> None:
+        if self.loop is not None:
+            self.loop.close()
+            self.loop = None
+
+    # ------------------------------------------------------------------ helpers
+    def _perception(self):
+        c = self.config
+        if c["perception"] == "noisy-oracle":
+            from tlsim.envs.noise_model import NoisyOracle, NoisyOracleParams
+
+            params = NoisyOracleParams.load(c["noise_params"]) if c["noise_params"] else None
+            return None, NoisyOracle(params)
+        from tlsim.recognition.factory import make_recognizer
+
+        return make_recognizer("oracle" if c["perception"] == "oracle" else "vitlr3", c["perception_backend"]), None
+
+    def _accel(self, action) -> float:
+        if self.config["action"]["type"] == "discrete":
+            if not self.action_space.contains(int(np.asarray(action).reshape(-1)[0])):
+                raise TlsimError(f"action {action!r} is not in {self.action_space}", "pass an integer meta-action")
+            return float(self.config["action"]["accelerations"][int(np.asarray(action).reshape(-1)[0])])
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (1,) or not np.isfinite(a[0]):
+            raise TlsimError(f"action {action!r} is not one finite acceleration", "pass a finite float in [-6, 3] m/s^2")
+        return float(np.clip(a[0], -6.0, 3.0))
+
+    def _observation(self, o) -> dict:
+        one_hot = np.zeros(len(SignalState), np.float32)
+        one_hot[int(o.signal_state)] = 1.0
+
+        def box(v, lo, hi):
+            return np.array([np.clip(v, lo, hi)], np.float32)
+
+        out = {
+            "speed": box(o.speed_mps, 0, 40), "acceleration": box(o.accel_mps2, -10, 10),
+            "stop_distance": box(NONE_DISTANCE_M if o.stop_distance_m is None else o.stop_distance_m, -50, NONE_DISTANCE_M),
+            "signal": one_hot, "signal_confidence": box(o.signal_confidence, 0, 1),
+            "signal_age": box(100.0 if not math.isfinite(o.signal_age_s) else o.signal_age_s, 0, 100),
+            "leader_gap": box(NONE_DISTANCE_M if o.leader_gap_m is None else o.leader_gap_m, 0, NONE_DISTANCE_M),
+            "leader_speed": box(0.0 if o.leader_speed_mps is None else o.leader_speed_mps, 0, 40),
+            "speed_limit": box(o.speed_limit_mps, 0, 40), "time": box(max(o.t_s - self._t0, 0.0), 0, 1e5),
+        }
+        if self.config["observation"]["type"] == "camera":
+            frame = self.loop.last_frame
+            out["image"] = frame.image if frame is not None else np.zeros((384, 640, 3), np.uint8)
+        return out
