@@ -186,13 +186,12 @@ class Renderer:
             self._sky = np.broadcast_to(cond.sky_zenith * (1 - t) + cond.sky_horizon * t, (h, w, 3)).astype(np.float32)
         if self._lut is None:
             self._lut = (np.arange(256, dtype=np.float32) / 255.0) ** 2.2 * np.float32(cond.illumination)
-        lin = self._lut[rgb]
+        lin = cv2.LUT(rgb, self._lut)
         # Aerial perspective: blend towards the sky with distance; sky pixels (infinite depth)
         # get fog = 0, i.e. exactly the sky gradient, with no separate masking pass.
-        fog = cv2.exp(np.minimum(depth_m, np.float32(1e4)) * np.float32(-1.0 / cond.haze_m))
-        lin *= fog[:, :, None]
-        lin += self._sky * (np.float32(1.0) - fog)[:, :, None]
-        return lin
+        fog = cv2.exp(cv2.min(depth_m, 1e4) * np.float32(-1.0 / cond.haze_m))
+        fog3 = cv2.merge((fog, fog, fog))
+        return cv2.add(self._sky, cv2.multiply(cv2.subtract(lin, self._sky), fog3))
 
     def _splat_lamp(self, lin, depth_m, pose, lamp, arrow, radiance, mask, colors, k) -> None:
         """Composite one lamp's lit (or dark-lens) area with sub-pixel coverage and a depth test."""
