@@ -127,3 +127,18 @@ def test_bad_ego_lane_is_named(cross4):
     # the failed start released the process-wide slot
     with TrafficSession(cross4) as s:
         s.step()
+
+
+def test_restart_after_close_with_a_pending_move(cross4):
+    """Closing right after move_ego (as an env episode ending mid-step does) must not break the next start."""
+    s = TrafficSession(cross4, SessionConfig(seed=0), ego=cross4.spec.ego).start()
+    while not s.ego_present():
+        s.step()
+    st = s.ego_state()
+    s.move_ego(st.x_m, st.y_m + 1.0, st.yaw_rad, 10.0)
+    s.close()
+    s.start()
+    for _ in range(5):
+        s.step()
+    assert s.time_s == pytest.approx(5 * s.step_length_s)
+    s.close()

@@ -27,6 +27,8 @@ EGO_TYPE = "tlsim_ego"
 EGO_ROUTE = "tlsim_ego_route"
 
 _active: Optional["TrafficSession"] = None
+#: libsumo was started before in this process: later sessions use ``load`` (see ``start``).
+_started_once = False
 
 
 def _libsumo():
@@ -84,6 +86,7 @@ class TrafficSession:
         self._ego_route: list[str] = []
         self._ego_seen = False
         self._ego_arrived = False
+        self._move_pending = False
 
     # ------------------------------------------------------------------ lifecycle
     def command_line(self) -> list[str]:
@@ -121,7 +124,7 @@ class TrafficSession:
 
     def start(self) -> "TrafficSession":
         """Start SUMO. Raises :class:`TrafficError` if another session runs in this process."""
-        global _active
+        global _active, _started_once
         if self._running:
             return self
         if _active is not None:
@@ -131,7 +134,14 @@ class TrafficSession:
             )
         ls = _libsumo()
         try:
-            ls.start(self.command_line())
+            # A second ``start`` after ``close`` can leave SUMO's option table half reset (seen after
+            # an episode with a collision: "This is not a string vector-option", then a segfault);
+            # ``load`` re-initialises it properly.
+            if _started_once:
+                ls.load(self.command_line()[1:])
+            else:
+                ls.start(self.command_line())
+            _started_once = True
         except Exception as err:  # libsumo raises its own exception types
             raise NetworkError(f"SUMO could not load scene {self.scene.name}: {_first_line(err)}",
                                "check the network and route files named in the message") from None
@@ -154,6 +164,14 @@ class TrafficSession:
         if not self._running:
             return
         try:
+            if self._move_pending:
+                # Closing with a moveToXY still queued corrupts libsumo: the next start or load in
+                # this process fails ("This is not a string vector-option") or segfaults. Let it run.
+                try:
+                    _libsumo().simulationStep()
+                except Exception:
+                    pass
+                self._move_pending = False
             _libsumo().close()
         finally:
             self._running = False
@@ -197,6 +215,7 @@ class TrafficSession:
         ls = _libsumo()
         try:
             ls.simulationStep()
+            self._move_pending = False
         except Exception as err:
             raise TrafficError(f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}",
                                "restart the session (reset the env)") from None
@@ -338,6 +357,7 @@ class TrafficSession:
             lane_index = int(idx)
         try:
             veh.moveToXY(EGO_ID, edge, lane_index, float(x_m), float(y_m), yaw_to_sumo_angle(yaw_rad), 1)
+            self._move_pending = True
             veh.setSpeed(EGO_ID, max(0.0, float(speed_mps)))
         except Exception as err:
             raise TrafficError(f"move_ego failed: {_first_line(err)}", "keep the ego near its route") from None
