@@ -35,6 +35,7 @@ bench: install
 	$(BIN)/python -m tlsim.bench traffic --json out/bench/traffic.json
 	$(BIN)/python -m tlsim.bench render --json out/bench/render.json
 	$(BIN)/python -m tlsim.bench loop --json out/bench/loop.json
+	$(BIN)/python -m tlsim.bench env --json out/bench/env.json
 
 clean-venv:
 	rm -rf $(VENV)

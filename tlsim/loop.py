@@ -216,7 +216,8 @@ class ClosedLoop:
         s.step()
         t_s = s.time_s
         tls = s.all_tls_states()
-        vehicles = s.vehicles()
+        # Reading every vehicle costs more than a SUMO step; only the renderer needs them.
+        vehicles = s.vehicles() if self.renderer is not None else []
         leader = s.ego_leader(150.0)
         collided = bool(s.ego_collisions())
         t1 = time.perf_counter()

@@ -25,14 +25,15 @@ def test_registered_and_configurable():
         gym.make("tlsim/TrafficLight-v0", config={"reward": {"speed": 1.0}})
 
 
-def test_check_env_state_mode():
-    env = make()
+@pytest.mark.parametrize("perception", ["oracle", "noisy-oracle"])
+def test_check_env_state_mode(perception):
+    env = make(perception=perception)
     check_env(env.unwrapped, skip_render_check=True)
     env.close()
 
 
 def test_check_env_camera_mode_and_render():
-    env = gym.make("tlsim/TrafficLight-v0", config={"perception": "oracle", "observation": {"type": "camera"},
+    env = gym.make("tlsim/TrafficLight-v0", config={"perception": "noisy-oracle", "observation": {"type": "camera"},
                                                       "time_limit_s": 5.0}, render_mode="rgb_array")
     check_env(env.unwrapped, skip_render_check=True)
     obs, _ = env.reset(seed=1)

@@ -25,6 +25,10 @@ def main(argv: list[str] | None = None) -> int:
     loop.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
     loop.add_argument("--seed", type=int, default=0)
     loop.add_argument("--json", default=None, metavar="PATH")
+    envp = sub.add_parser("env", help="gym env steps/s (state/oracle and camera/vitlr)")
+    envp.add_argument("--steps", type=int, default=2000)
+    envp.add_argument("--seed", type=int, default=0)
+    envp.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     from tlsim.fsutil import atomic_write_text
 
@@ -33,6 +37,10 @@ def main(argv: list[str] | None = None) -> int:
             from tlsim.bench.traffic import bench_traffic
 
             result = bench_traffic(args.scene, seed=args.seed, steps=args.steps)
+        elif args.target == "env":
+            from tlsim.bench.env import bench_env
+
+            result = bench_env(steps=args.steps, seed=args.seed)
         elif args.target == "loop":
             from tlsim.bench.loop import bench_loop
 

@@ -96,3 +96,14 @@ class NoisyOracle:
         conf = 0.0 if out == SignalState.UNKNOWN else 0.9
         age = float("inf") if self._agree_t is None else t_s - self._agree_t
         return SelectorOutput(out, conf, age, out, None, ())
+
+
+class TrueState:
+    """The oracle perception of the gym env: the true ego-lane state, confidence 1, no rendering."""
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._t: Optional[float] = None
+
+    def select(self, true_state: Optional[SignalState], distance_m: Optional[float], t_s: float) -> SelectorOutput:
+        state = SignalState.UNKNOWN if true_state is None else true_state
+        return SelectorOutput(state, 1.0 if true_state is not None else 0.0, 0.0, state, None, ())

@@ -3,9 +3,11 @@
 ## Description
 The ego drives its route through a SUMO-simulated, signal-controlled scene (default cross4)
 while an agent commands its longitudinal acceleration. Perception of the ego-lane signal comes
-from ``oracle`` (renderer ground truth through the camera, the recognizer interface and the
-HD-map selector), ``noisy-oracle`` (a seeded error model fitted from a recognizer's closed-loop
-selector confusion; no rendering, fast) or ``vitlr`` (the full ViTLR stack, once deployed).
+from ``oracle`` (the true state; no rendering, fastest), ``noisy-oracle`` (a seeded error model
+-- confusion per distance bin, dropouts, stickiness, latency -- fitted from closed-loop selector
+output and shipped in ``tlsim/envs/data/noisy_oracle.json`` with its provenance; no rendering) or
+``vitlr`` (camera, ViTLR and the HD-map selector: the full stack, once deployed). Frames are
+rendered only for ``camera`` observations, ``vitlr`` or ``render_mode="rgb_array"``.
 Scoring is the same judge as ``python -m tlsim.run``.
 
 ## Action space
@@ -237,6 +239,10 @@ class TrafficLightEnv(gym.Env):
     # ------------------------------------------------------------------ helpers
     def _perception(self):
         c = self.config
+        if c["perception"] == "oracle":
+            from tlsim.envs.noise_model import TrueState
+
+            return None, TrueState()
         if c["perception"] == "noisy-oracle":
             from tlsim.envs.noise_model import NoisyOracle, NoisyOracleParams
 
@@ -244,7 +250,7 @@ class TrafficLightEnv(gym.Env):
             return None, NoisyOracle(params)
         from tlsim.recognition.factory import make_recognizer
 
-        return make_recognizer("oracle" if c["perception"] == "oracle" else "vitlr3", c["perception_backend"]), None
+        return make_recognizer("vitlr3", c["perception_backend"]), None
 
     def _accel(self, action) -> float:
         if self.config["action"]["type"] == "discrete":
