@@ -148,6 +148,7 @@ class TrafficSession:
         _active = self
         self._running = True
         self._known.clear()
+        self._sub_vars = (ls.VAR_POSITION3D, ls.VAR_ANGLE, ls.VAR_SPEED, ls.VAR_LANE_ID)
         self._ego_seen = False
         self._ego_arrived = False
         if self.ego_spec is not None:
@@ -219,6 +220,9 @@ class TrafficSession:
         except Exception as err:
             raise TrafficError(f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}",
                                "restart the session (reset the env)") from None
+        # One subscription per vehicle: all states then come back in a single call per step.
+        for vid in ls.simulation.getDepartedIDList():
+            ls.vehicle.subscribe(vid, self._sub_vars)
         for vid in ls.simulation.getArrivedIDList():
             self._known.pop(vid, None)
             if vid == EGO_ID:
@@ -282,14 +286,24 @@ class TrafficSession:
         self._require_running()
         ls = _libsumo()
         veh = ls.vehicle
+        pos_k, ang_k, spd_k, lane_k = self._sub_vars
+        results = veh.getAllSubscriptionResults()
         out = []
-        for vid in sorted(veh.getIDList()):
+        for vid in sorted(results):
             if vid == EGO_ID and not include_ego:
                 continue
-            out.append(self._vehicle_state(veh, vid))
+            r = results[vid]
+            if pos_k not in r:
+                continue
+            info = self._static_info(veh, vid)
+            type_id, (length, width, height, vclass), color = info
+            x, y, z = r[pos_k]
+            out.append(VehicleState(
+                id=vid, type_id=type_id, vclass=vclass, x_m=x, y_m=y, z_m=z, yaw_rad=sumo_angle_to_yaw(r[ang_k]),
+                speed_mps=r[spd_k], length_m=length, width_m=width, height_m=height, lane_id=r[lane_k], color=color))
         return out
 
-    def _vehicle_state(self, veh, vid: str) -> VehicleState:
+    def _static_info(self, veh, vid: str):
         info = self._known.get(vid)
         if info is None:
             type_id = veh.getTypeID(vid)
@@ -301,7 +315,10 @@ class TrafficSession:
             color = tuple(int(c) for c in _libsumo().vehicletype.getColor(type_id))
             info = (type_id, dims, color)
             self._known[vid] = info
-        type_id, (length, width, height, vclass), color = info
+        return info
+
+    def _vehicle_state(self, veh, vid: str) -> VehicleState:
+        type_id, (length, width, height, vclass), color = self._static_info(veh, vid)
         x, y, z = veh.getPosition3D(vid)
         return VehicleState(
             id=vid, type_id=type_id, vclass=vclass, x_m=x, y_m=y, z_m=z,
