@@ -1,0 +1,151 @@
+"""ViTLR shapes, the backbone/temporal-head split, configs, model folders and ONNX parity."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from tlsim.errors import ConfigError
+from tlsim.perception.model import (VitlrConfig, build_model, count_flops, count_parameters, load_model_dir,
+                                    save_model_dir)
+from tlsim.perception.postprocess import Letterbox, decode, maps_to_queries
+
+
+@pytest.fixture(scope="module")
+def micro3():
+    torch.manual_seed(0)
+    model = build_model(VitlrConfig.micro(frames=3)).eval()
+    with torch.no_grad():  # move away from the init so the parity checks see non-trivial maps
+        for p in model.parameters():
+            p.add_(torch.randn_like(p) * 0.05)
+    return model
+
+
+def test_shapes_and_split(micro3):
+    cfg = micro3.cfg
+    assert cfg.query_grid == (6, 10) and cfg.num_queries == 60 and cfg.feature_size == (12, 20)
+    x = torch.rand(2, 3, 3, cfg.input_h, cfg.input_w)
+    with torch.no_grad():
+        boxes, logits = micro3(x)
+        assert boxes.shape == (2, 60, 4) and logits.shape == (2, 60, cfg.num_states + 1)
+        assert ((boxes[..., 2:] > 0) & (boxes[..., 2:] < 2)).all()
+        feats = [micro3.backbone(x[:, k]) for k in range(3)]
+        assert feats[0].shape == (2, cfg.feature_channels, 12, 20)
+        b2, l2 = micro3.temporal_head(feats)            # list of cached per-frame features
+        b3, l3 = micro3.temporal_head(torch.stack(feats, 1))  # or stacked
+    assert torch.allclose(boxes, b2, atol=1e-6) and torch.allclose(logits, l3, atol=1e-6)
+    assert torch.allclose(b2, b3) and torch.allclose(l2, l3)
+
+
+def test_past_grad_changes_cost_not_values(micro3):
+    # (in eval mode: in training mode BatchNorm sees the past and current frames as two batches)
+    x = torch.rand(1, 3, 3, 96, 160)
+    b1, _ = micro3(x, past_grad=True)
+    b2, _ = micro3(x, past_grad=False)
+    assert torch.allclose(b1, b2, atol=1e-6)
+    micro3.zero_grad()
+    b2.sum().backward()
+    g_no_past = micro3.backbone.stems[0][0].weight.grad.clone()
+    micro3.zero_grad()
+    b1.sum().backward()
+    assert not torch.allclose(g_no_past, micro3.backbone.stems[0][0].weight.grad)
+    micro3.zero_grad()
+
+
+def test_all_layers_and_crops(micro3):
+    with torch.no_grad():
+        outs = micro3(torch.rand(1, 3, 3, 64, 96), all_layers=True)  # a 96 x 64 training crop
+    assert len(outs) == micro3.cfg.dec_layers and outs[-1][0].shape == (1, 4 * 6, 4)
+
+
+def test_frames_configurable():
+    for n in (1, 3, 5, 7):
+        m = build_model(VitlrConfig.micro(frames=n))
+        assert m.temporal_head.proj.dw.in_channels == n * m.cfg.feature_channels
+    with pytest.raises(ValueError, match="3 frames"):
+        build_model(VitlrConfig.micro(frames=3)).temporal_head([torch.zeros(1, 32, 12, 20)] * 2)
+
+
+def test_config_validation():
+    with pytest.raises(ConfigError, match="input_w=100"):
+        VitlrConfig.nano(input_w=100)
+    with pytest.raises(ConfigError, match="size 'huge'"):
+        VitlrConfig.from_size("huge")
+    cfg = VitlrConfig.nano(frames=5)
+    assert cfg.name == "vitlr5" and cfg.num_queries == 960 and cfg.states == ("red", "yellow", "green", "off")
+
+
+def test_nano_size_and_flops():
+    m = build_model(VitlrConfig.nano(frames=3))
+    assert 0.8e6 < count_parameters(m) < 2e6
+    assert 3e9 < count_flops(m) < 7e9
+    assert count_flops(m, streaming=True) < count_flops(m)
+
+
+def test_model_folder_roundtrip(micro3, tmp_path):
+    save_model_dir(micro3, tmp_path / "m", {"policy": {"min_visibility": 0.2, "min_box_px": 2.0}})
+    model, meta = load_model_dir(tmp_path / "m")
+    assert meta["model"]["frames"] == 3 and meta["policy"]["min_visibility"] == 0.2
+    x = torch.rand(1, 3, 3, 96, 160)
+    with torch.no_grad():
+        assert torch.allclose(model(x)[1], micro3(x)[1])
+    assert (tmp_path / "m" / "weights.pt").stat().st_size < 20e6
+
+
+def test_model_folder_errors(tmp_path):
+    with pytest.raises(ConfigError, match="no config.json"):
+        load_model_dir(tmp_path)
+    (tmp_path / "config.json").write_text(json.dumps({"model": {"frames": 3, "widht": 1}}))
+    (tmp_path / "weights.pt").write_bytes(b"junk")
+    with pytest.raises(ConfigError, match="widht"):
+        load_model_dir(tmp_path)
+    (tmp_path / "config.json").write_text(json.dumps({"model": {"size": "micro", "input_w": 160, "input_h": 96}}))
+    with pytest.raises(ConfigError, match="cannot load weights"):
+        load_model_dir(tmp_path)
+
+
+def test_onnx_export_parity_and_ops(micro3, tmp_path):
+    import onnxruntime as ort
+
+    from tlsim.perception.export import ALLOWED_OPS, export_onnx, op_types
+
+    cfg = micro3.cfg
+    paths = export_onnx(micro3, tmp_path)
+    assert not micro3.training
+    x = torch.rand(1, 3, 3, cfg.input_h, cfg.input_w)
+    with torch.no_grad():
+        feats = [micro3.backbone(x[:, k]) for k in range(3)]
+        box_map, logit_map = micro3.temporal_head.forward_maps(feats)
+        boxes, logits = micro3(x)
+    bb = ort.InferenceSession(str(paths["backbone"]), providers=["CPUExecutionProvider"])
+    hd = ort.InferenceSession(str(paths["head"]), providers=["CPUExecutionProvider"])
+    feats_ort = [bb.run(None, {"frame": x[:, k].numpy()})[0] for k in range(3)]
+    for a, b in zip(feats_ort, feats):
+        assert np.abs(a - b.numpy()).max() <= 1e-4
+    ob, ol = hd.run(None, {f"feat_{k}": f for k, f in enumerate(feats_ort)})
+    assert np.abs(ob - box_map.numpy()).max() <= 1e-4
+    assert np.abs(ol - logit_map.numpy()).max() <= 1e-4
+    # the shared post-processing gives the same detections from the ONNX maps and from torch
+    qb, ql = maps_to_queries(ob, ol)
+    assert np.abs(qb - boxes.numpy()).max() <= 1e-4
+    lb = Letterbox.fit(cfg.input_w, cfg.input_h, cfg.input_w, cfg.input_h)
+    d1, d2 = decode(qb[0], ql[0], lb, 0.0), decode(boxes[0].numpy(), logits[0].numpy(), lb, 0.0)
+    assert np.array_equal(d1.states, d2.states) and np.abs(d1.boxes - d2.boxes).max() < 1e-2
+    for p in paths.values():
+        ops = op_types(p)
+        assert ops <= ALLOWED_OPS, f"{p.name}: {sorted(ops - ALLOWED_OPS)}"
+
+
+def test_letterbox_and_decode():
+    lb = Letterbox.fit(2048, 1024, 640, 384)
+    assert lb.scale == pytest.approx(0.3125)
+    img = np.full((1024, 2048, 3), 200, np.uint8)
+    out = lb.apply(img)
+    assert out.shape == (384, 640, 3) and out[319, 0, 0] == 200 and out[321, 0, 0] == 0
+    # one query at input (320, 192) with a 10 x 20 px box, state 2
+    boxes = np.array([[0.5, 0.5, 10 / 640, 20 / 384]], np.float32)
+    logits = np.array([[-5.0, -5.0, 3.0, -5.0, 0.0]], np.float32)
+    d = decode(boxes, logits, lb)
+    assert d.states.tolist() == [2] and d.scores[0] == pytest.approx(1 / (1 + np.exp(-3.0)), rel=1e-5)
+    assert d.boxes[0] == pytest.approx(np.array([315, 182, 325, 202]) / 0.3125, rel=1e-4)

@@ -1,0 +1,123 @@
+"""A tiny ViTLR trains (the loss goes down), checkpoints resume exactly, the evaluator writes its JSON."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from tlsim.perception import evaluate as evaluate_cli
+from tlsim.perception import train as train_cli
+from tlsim.perception.data import VitlrDataset, collate, read_stld
+from tlsim.perception.losses import LossConfig, VitlrLoss
+from tlsim.perception.model import VitlrConfig, build_model
+
+
+def test_tiny_vitlr_loss_goes_down(stld_root):
+    torch.manual_seed(0)
+    cfg = VitlrConfig.micro(frames=3)
+    model = build_model(cfg).train()
+    crit = VitlrLoss(LossConfig(), cfg.num_states)
+    ds = VitlrDataset(read_stld(stld_root, "train"), 3, (cfg.input_w, cfg.input_h))
+    frames, targets = collate([ds[i] for i in range(0, len(ds), 4)])
+    opt = torch.optim.AdamW(model.parameters(), lr=3e-3)
+    losses = []
+    for _ in range(25):
+        loss, _ = crit(model(frames, all_layers=True), targets, (cfg.input_w, cfg.input_h))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(loss.item())
+    assert np.mean(losses[-3:]) < 0.6 * losses[0], losses
+
+
+def _args(root, out, *extra):
+    return ["--frames", "3", "--data", str(root), "--out", str(out), "--size", "micro", "--epochs", "2", "--batch", "4",
+            "--workers", "0", "--threads", "1", "--warmup-steps", "2", "--ckpt-every", "0", *extra]
+
+
+def _weights(path):
+    return torch.load(path, map_location="cpu", weights_only=True)
+
+
+def test_train_resume_is_exact(stld_root, tmp_path):
+    assert train_cli.main(_args(stld_root, tmp_path / "straight", "--max-steps", "6", "--crop", "96x64")) == 0
+    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "3", "--crop", "96x64")) == 0
+    ck = _weights(tmp_path / "split" / "last.pt")
+    assert (ck["epoch"], ck["step_in_epoch"], ck["global_step"]) == (0, 3, 3)
+    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "6", "--crop", "96x64", "--resume")) == 0
+    a, b = _weights(tmp_path / "straight" / "last.pt"), _weights(tmp_path / "split" / "last.pt")
+    assert a["global_step"] == b["global_step"] == 6
+    for k in a["model"]:
+        assert torch.equal(a["model"][k], b["model"][k]), k
+    rows = list(csv.DictReader((tmp_path / "split" / "log.csv").open()))
+    assert [r["step"] for r in rows] == ["3", "6"] and rows[0]["val_map50"] != ""
+
+
+def test_train_cli_outputs_and_errors(stld_root, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert train_cli.main(_args(stld_root, out, "--max-steps", "10", "--crop", "0", "--export",
+                                str(tmp_path / "models" / "vitlr3"))) == 0
+    for name in ("last.pt", "best.pt", "log.csv", "model/weights.pt", "model/config.json"):
+        assert (out / name).is_file(), name
+    meta = json.loads((tmp_path / "models" / "vitlr3" / "config.json").read_text())
+    assert meta["model"]["frames"] == 3 and meta["policy"]["min_visibility"] == 0.2
+    assert meta["command"].startswith("python -m tlsim.perception.train --frames 3")
+    rows = list(csv.DictReader((out / "log.csv").open()))
+    assert len(rows) == 2 and float(rows[1]["loss"]) < float(rows[0]["loss"])
+    assert set(_weights(out / "model" / "weights.pt")) == set(build_model(VitlrConfig.micro()).state_dict())
+    capsys.readouterr()
+    # an existing run is never overwritten; a changed identity is refused on resume
+    assert train_cli.main(_args(stld_root, out)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "last.pt exists" in err[0] and "--resume" in err[0]
+    assert train_cli.main(_args(stld_root, out, "--resume", "--crop", "0", "--seed", "5")) == 2
+    assert "--seed 5" in capsys.readouterr().err
+    assert train_cli.main(_args(stld_root, tmp_path / "x", "--crop", "big")) == 2
+    assert "--crop" in capsys.readouterr().err
+    assert train_cli.main(_args(tmp_path / "missing", tmp_path / "y")) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert train_cli.main(_args(stld_root, tmp_path / "z", "--model", "query_strid=2")) == 2
+    assert "query_strid" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def two_models(stld_root, tmp_path_factory):
+    base = tmp_path_factory.mktemp("models")
+    dirs = []
+    for n in (1, 3):
+        out = base / f"run{n}"
+        args = _args(stld_root, out, "--max-steps", "4", "--crop", "0", "--epochs", "1")
+        args[1] = str(n)
+        assert train_cli.main(args) == 0
+        dirs.append(out / "model")
+    return dirs
+
+
+def test_evaluate_cli_json_and_report(stld_root, two_models, tmp_path, capsys):
+    vitlr1, vitlr3 = two_models
+    path = tmp_path / "eval" / "vitlr3.json"
+    rc = evaluate_cli.main(["--model", str(vitlr3), "--data", str(stld_root), "--split", "test", "--json", str(path),
+                            "--threads", "1", "--compare", str(vitlr1)])
+    assert rc == 0
+    res = json.loads(path.read_text())
+    for key in ("map50", "precision", "recall", "f1", "by_distance", "by_scenario", "n_frames", "n_images"):
+        assert key in res, key
+    assert set(res["by_distance"]) == {"0-20", "20-50", "50-100"}
+    assert set(res["by_scenario"]) == {"occluded", "truncated", "blurred", "small", "flicker"}
+    assert res["n_frames"] == 3 and res["n_images"] == 8 and res["fps"]["torch_streaming"] > 0
+    assert res["compare"]["vitlr1"]["n_frames"] == 1
+    for suffix in (".md", "_fig5_frames.png", "_fig6_distance.png", "_fig7_scenario.png"):
+        assert (tmp_path / "eval" / f"vitlr3{suffix}").stat().st_size > 0, suffix
+    assert "| vitlr3 | 3 |" in capsys.readouterr().out
+    assert evaluate_cli.main(["--model", str(tmp_path), "--data", str(stld_root), "--json", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "config.json" in err[0] and "fix:" in err[0]
+
+
+def test_frames_sweep_helper(stld_root, two_models, tmp_path):
+    res = evaluate_cli.frames_sweep([str(d) for d in two_models], str(stld_root), "test")
+    assert sorted(r["n_frames"] for r in res.values()) == [1, 3]
+    evaluate_cli.plot_frames_sweep(res, tmp_path / "sweep.png")
+    assert (tmp_path / "sweep.png").stat().st_size > 0

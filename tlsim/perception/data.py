@@ -1,0 +1,595 @@
+"""Datasets for ViTLR: the STLD format our renderer writes, DTLD v2 JSON, and the training set.
+
+STLD (``--data-format stld``, written by ``tlsim.render.dataset``)::
+
+    <root>/splits.json                {"train": [clip_id, ...], "val": [...], "test": [...]}
+    <root>/clips/<clip_id>/frame_000000.jpg ...   consecutive RGB frames (15 Hz)
+    <root>/clips/<clip_id>/labels.json            {"clip_id", "width", "height", "fps",
+        "conditions": {...}, "frames": [{"index", "file", "lights": [{"box": [u0, v0, u1, v1],
+        "state", "state6", "visibility", "distance_m", "occluded", "truncated", "blurred",
+        "small", "flickered_dark", "relevant", "arrow", ...}]}]}
+
+DTLD v2 (``--data-format dtld``; Fregin et al. 2018, label files ``DTLD_labels_v2.0/*.json``
+as parsed by ``dtld_parsing``)::
+
+    {"images": [{"image_path": ".../<City>/<Route>/<Sequence>/<name>_k0.tiff",
+                 "disparity_image_path": "...", "time_stamp": 1429260613.63,
+                 "labels": [{"x": 1024, "y": 300, "w": 12, "h": 30, "unique_id": 1, "track_id": "...",
+                             "attributes": {"direction": "front", "occlusion": "not_occluded",
+                                            "relevance": "relevant", "orientation": "vertical",
+                                            "aspects": "three_aspects", "state": "red",
+                                            "pictogram": "circle", "reflection": "not_reflected"}}]}]}
+
+``<root>`` is a folder holding one or more such JSON files (found recursively) or one file.
+Images are found at ``image_path`` or, when that does not exist (the dataset moved), at
+``<root>/<City>/<Route>/<Sequence>/<name>``. ``.tiff`` images are DTLD's 12-bit Bayer (GB)
+raw: debayered and shifted right by 4 bits to 8 bits. A *clip* is one sequence folder (one
+intersection approach), frames in time-stamp order. Splits come from ``<root>/splits.json``
+when present, else clips are split 70/10/20 by a hash of their id (stable across machines).
+
+DTLD -> our states: red, yellow, green, off map to themselves; ``red_yellow`` maps to red in
+the 4-state set (it still means stop; the 6-state set keeps it); ``unknown`` is an ignore
+region in the 4-state set. Lights not facing the camera (``direction`` != front) and
+reflections are ignore regions: their state cannot be seen. ``occluded`` sets visibility 0.5.
+DTLD has no per-light distance (NaN: the distance breakdown is then empty).
+
+Target policy (:class:`TargetPolicy`): a light is a ground-truth object when its visibility is
+at least ``min_visibility`` (default 0.2: at least a fifth of the head is seen, so at least one
+lamp position may be visible) and both box sides are at least ``min_box_px`` (default 2 px) and
+its state is in the state set; every other light is an *ignore region*: detections on it are
+neither true nor false positives. The state label is the true state, also when the lamp imaged
+dark because of LED flicker (``flickered_dark``): recovering it is what the past frames are for.
+
+Coordinates are ``xyxy`` pixels with the origin at the top-left corner (``u`` right, ``v`` down).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal, Sequence
+
+import cv2
+import numpy as np
+
+from tlsim.errors import TlsimError
+from tlsim.perception.model import STATE_SETS
+from tlsim.perception.postprocess import Letterbox
+
+SPLITS = ("train", "val", "test")
+#: Per-light boolean flags read from the labels (``flicker`` is STLD's ``flickered_dark``).
+FLAGS = ("occluded", "truncated", "blurred", "small", "flicker")
+_ARROW_FLIP = {"left": "right", "right": "left"}
+
+
+class DatasetError(TlsimError):
+    """A dataset folder, split file or label file is missing or malformed."""
+
+
+@dataclass(frozen=True)
+class TargetPolicy:
+    """Which labelled lights count as ground truth (the rest are ignore regions).
+
+    Attributes:
+        min_visibility: least visible fraction of the head (0..1).
+        min_box_px: least box width and height [px, source frame].
+    """
+
+    min_visibility: float = 0.2
+    min_box_px: float = 2.0
+
+
+@dataclass
+class FrameLabels:
+    """The labels of one frame; arrays have one row per labelled light (K lights).
+
+    Attributes:
+        path: image file.
+        boxes: (K, 4) float32 xyxy [px, source frame].
+        state4: K state names in the 4-state set, or None (no 4-state label).
+        state6: K state names in the 6-state set (lower case), or None.
+        visibility: (K,) float32 visible fraction.
+        distance_m: (K,) float32 distance from the camera [m] (NaN when unknown).
+        flags: name -> (K,) bool, for every name in :data:`FLAGS`.
+        arrows: K arrow labels ("none", "left", "right", "straight", ...).
+        forced_ignore: (K,) bool, lights that are ignore regions whatever the policy
+            (DTLD: back side, reflections).
+    """
+
+    path: Path
+    boxes: np.ndarray
+    state4: list
+    state6: list
+    visibility: np.ndarray
+    distance_m: np.ndarray
+    flags: dict
+    arrows: list
+    forced_ignore: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.boxes.shape[0])
+
+
+@dataclass
+class Clip:
+    """One clip of consecutive frames.
+
+    Attributes:
+        clip_id: its id.
+        width, height: source frame size [px].
+        fps: frame rate [Hz].
+        conditions: per-clip conditions (night, exposure_mode, glare, ...), as in labels.json.
+        frames: the frames in time order.
+        image_format: ``"rgb"`` (JPEG/PNG) or ``"dtld_raw"`` (12-bit Bayer TIFF).
+    """
+
+    clip_id: str
+    width: int
+    height: int
+    fps: float
+    conditions: dict
+    frames: list
+    image_format: str = "rgb"
+
+
+@dataclass
+class Targets:
+    """Ground truth of one frame after the policy, in some pixel frame.
+
+    Attributes:
+        boxes: (k, 4) float32 xyxy of the ground-truth lights.
+        labels: (k,) int64 state index.
+        ignore: (j, 4) float32 xyxy of the ignore regions.
+        index: (k,) int64 row of each ground-truth light in the :class:`FrameLabels`.
+        ignore_index: (j,) int64 row of each ignore region in the :class:`FrameLabels`.
+    """
+
+    boxes: np.ndarray
+    labels: np.ndarray
+    ignore: np.ndarray
+    index: np.ndarray
+    ignore_index: np.ndarray
+
+
+def make_targets(frame: FrameLabels, policy: TargetPolicy, state_set: str) -> Targets:
+    """Apply the policy to one frame's labels (source pixels)."""
+    states = STATE_SETS[state_set]
+    names = frame.state4 if state_set == "4" else frame.state6
+    k = len(frame)
+    lab = np.full(k, -1, dtype=np.int64)
+    for i in range(k):
+        name = names[i] if names is not None else None
+        if name in states:
+            lab[i] = states.index(name)
+    w = frame.boxes[:, 2] - frame.boxes[:, 0] if k else np.zeros(0, np.float32)
+    h = frame.boxes[:, 3] - frame.boxes[:, 1] if k else np.zeros(0, np.float32)
+    good = (lab >= 0) & (frame.visibility >= policy.min_visibility) & (w >= policy.min_box_px) & \
+           (h >= policy.min_box_px) & ~frame.forced_ignore
+    gi, ii = np.nonzero(good)[0], np.nonzero(~good)[0]
+    return Targets(frame.boxes[gi].reshape(-1, 4), lab[gi], frame.boxes[ii].reshape(-1, 4), gi, ii)
+
+
+# -- readers -------------------------------------------------------------------------------------
+
+
+def _read_json(path: Path) -> object:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: file not found", "check the --data folder and that the dataset was written") from None
+    except json.JSONDecodeError as err:
+        raise DatasetError(f"{path}: malformed JSON (line {err.lineno}: {err.msg})", "regenerate or fix that file") from None
+
+
+def read_stld(root: str | os.PathLike, split: str) -> list[Clip]:
+    """The clips of ``split`` (train, val or test) of an STLD dataset folder."""
+    root = Path(root)
+    if split not in SPLITS:
+        raise DatasetError(f"split {split!r} is unknown", f"use one of {', '.join(SPLITS)}")
+    if not root.is_dir():
+        raise DatasetError(f"dataset folder {root} does not exist",
+                           "pass --data pointing at a dataset written by tlsim.render.dataset")
+    splits = _read_json(root / "splits.json")
+    if not isinstance(splits, dict) or split not in splits:
+        raise DatasetError(f"{root / 'splits.json'}: no '{split}' list", "regenerate the dataset")
+    clips = []
+    for clip_id in splits[split]:
+        clips.append(_read_stld_clip(root / "clips" / str(clip_id)))
+    return clips
+
+
+def _read_stld_clip(folder: Path) -> Clip:
+    path = folder / "labels.json"
+    data = _read_json(path)
+    try:
+        width, height = int(data["width"]), int(data["height"])
+        frames = []
+        for fr in data["frames"]:
+            lights = fr["lights"]
+            k = len(lights)
+            boxes = np.array([l["box"] for l in lights], dtype=np.float32).reshape(k, 4)
+            flags = {name: np.array([bool(l.get("flickered_dark" if name == "flicker" else name, False)) for l in lights],
+                                    dtype=bool) for name in FLAGS}
+            frames.append(FrameLabels(
+                path=folder / fr["file"],
+                boxes=boxes,
+                state4=[str(l["state"]).lower() for l in lights],
+                state6=[str(l.get("state6", l["state"])).lower() for l in lights],
+                visibility=np.array([float(l.get("visibility", 1.0)) for l in lights], dtype=np.float32),
+                distance_m=np.array([float(l.get("distance_m", math.nan)) for l in lights], dtype=np.float32),
+                flags=flags,
+                arrows=[str(l.get("arrow", "none")) for l in lights],
+                forced_ignore=np.zeros(k, dtype=bool),
+            ))
+        return Clip(str(data.get("clip_id", folder.name)), width, height, float(data.get("fps", 15.0)),
+                    dict(data.get("conditions", {})), frames)
+    except (KeyError, TypeError, ValueError) as err:
+        raise DatasetError(f"{path}: malformed labels ({type(err).__name__}: {err})",
+                           "regenerate the clip with tlsim.render.dataset") from None
+
+
+#: DTLD v2 state -> (4-state name or None, 6-state name).
+_DTLD_STATES = {
+    "red": ("red", "red"),
+    "yellow": ("yellow", "yellow"),
+    "red_yellow": ("red", "red_yellow"),
+    "green": ("green", "green"),
+    "off": ("off", "off"),
+    "unknown": (None, "unknown"),
+}
+_DTLD_ARROWS = {"arrow_left": "left", "arrow_right": "right", "arrow_straight": "straight"}
+DTLD_SIZE = (2048, 1024)  # (W, H) of DTLD's left camera images [px]
+_DTLD_SMALL_PX = 10.0  # box width below which a DTLD light counts as "small" [px, source frame]
+
+
+def _dtld_label_files(root: Path) -> list[Path]:
+    if root.is_file():
+        return [root]
+    if not root.is_dir():
+        raise DatasetError(f"DTLD path {root} does not exist", "pass --data pointing at the DTLD folder or a label .json")
+    files = sorted(p for p in root.rglob("*.json") if p.name != "splits.json")
+    if not files:
+        raise DatasetError(f"{root}: no DTLD label .json files found", "put DTLD_labels_v2.0/*.json under the folder")
+    return files
+
+
+def _dtld_image(path_str: str, root: Path) -> Path:
+    p = Path(path_str)
+    if p.is_file():
+        return p
+    base = root if root.is_dir() else root.parent
+    parts = Path(path_str.replace("\\", "/")).parts
+    return base.joinpath(*parts[-4:]) if len(parts) >= 4 else base / p.name
+
+
+def _hash_split(clip_id: str) -> str:
+    u = int(hashlib.sha1(clip_id.encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
+    return "train" if u < 0.7 else ("val" if u < 0.8 else "test")
+
+
+def read_dtld(root: str | os.PathLike, split: str) -> list[Clip]:
+    """The clips of ``split`` from DTLD v2 JSON label file(s) under ``root`` (see module doc)."""
+    root = Path(root)
+    if split not in SPLITS:
+        raise DatasetError(f"split {split!r} is unknown", f"use one of {', '.join(SPLITS)}")
+    sequences: dict[str, list[tuple[float, Path, list]]] = {}
+    for file in _dtld_label_files(root):
+        data = _read_json(file)
+        try:
+            images = data["images"]
+            for img in images:
+                path = _dtld_image(str(img["image_path"]), root)
+                seq = "/".join(Path(str(img["image_path"]).replace("\\", "/")).parts[-4:-1])
+                sequences.setdefault(seq, []).append((float(img.get("time_stamp", 0.0)), path, list(img["labels"])))
+        except (KeyError, TypeError, ValueError) as err:
+            raise DatasetError(f"{file}: not a DTLD v2 label file ({type(err).__name__}: {err})",
+                               "pass the v2.0 .json labels (the .yml v1 labels are not supported)") from None
+    split_file = (root if root.is_dir() else root.parent) / "splits.json"
+    chosen = None
+    if split_file.is_file():
+        splits = _read_json(split_file)
+        chosen = set(map(str, splits.get(split, []))) if isinstance(splits, dict) else None
+    clips = []
+    for seq in sorted(sequences):
+        in_split = seq in chosen if chosen is not None else _hash_split(seq) == split
+        if not in_split:
+            continue
+        items = sorted(sequences[seq], key=lambda it: it[0])
+        w, h = _image_size(items[0][1]) or DTLD_SIZE
+        frames = [_dtld_frame(path, labels, seq, w, h) for _, path, labels in items]
+        clips.append(Clip(seq, w, h, 15.0, {}, frames, image_format="dtld_raw"))
+    return clips
+
+
+def _image_size(path: Path) -> tuple[int, int] | None:
+    """(W, H) of an image file, or None when it cannot be read (reported later, at load)."""
+    if not path.is_file():
+        return None
+    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    return None if img is None else (int(img.shape[1]), int(img.shape[0]))
+
+
+def _dtld_frame(path: Path, labels: list, seq: str, w: int, h: int) -> FrameLabels:
+    k = len(labels)
+    try:
+        boxes = np.array([[l["x"], l["y"], l["x"] + l["w"], l["y"] + l["h"]] for l in labels], dtype=np.float32).reshape(k, 4)
+        attrs = [dict(l.get("attributes", {})) for l in labels]
+    except (KeyError, TypeError) as err:
+        raise DatasetError(f"DTLD sequence {seq}: malformed label ({err})", "check the label file") from None
+    state4, state6 = [], []
+    for a in attrs:
+        s4, s6 = _DTLD_STATES.get(str(a.get("state", "unknown")), (None, "unknown"))
+        state4.append(s4)
+        state6.append(s6)
+    occluded = np.array([a.get("occlusion") == "occluded" for a in attrs], dtype=bool)
+    truncated = (boxes[:, 0] <= 0) | (boxes[:, 1] <= 0) | (boxes[:, 2] >= w) | (boxes[:, 3] >= h)
+    boxes[:, [0, 2]] = boxes[:, [0, 2]].clip(0, w)
+    boxes[:, [1, 3]] = boxes[:, [1, 3]].clip(0, h)
+    flags = {"occluded": occluded, "truncated": truncated, "blurred": np.zeros(k, bool),
+             "small": (boxes[:, 2] - boxes[:, 0]) < _DTLD_SMALL_PX, "flicker": np.zeros(k, bool)}
+    forced = np.array([a.get("direction", "front") != "front" or a.get("reflection") == "reflected" for a in attrs], dtype=bool)
+    return FrameLabels(path, boxes, state4, state6, np.where(occluded, 0.5, 1.0).astype(np.float32),
+                       np.full(k, math.nan, np.float32), flags,
+                       [_DTLD_ARROWS.get(str(a.get("pictogram")), "none") for a in attrs], forced.reshape(k))
+
+
+DataFormat = Literal["stld", "dtld"]
+
+
+def read_clips(root: str | os.PathLike, split: str, data_format: str = "stld") -> list[Clip]:
+    """The clips of one split, in either format."""
+    if data_format == "stld":
+        return read_stld(root, split)
+    if data_format == "dtld":
+        return read_dtld(root, split)
+    raise DatasetError(f"data format {data_format!r} is unknown", "use --data-format stld or dtld")
+
+
+def load_image(path: Path, image_format: str = "rgb") -> np.ndarray:
+    """One frame as uint8 RGB (H, W, 3)."""
+    if image_format == "dtld_raw" and path.suffix.lower() in (".tif", ".tiff"):
+        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if raw is None:
+            raise DatasetError(f"{path}: cannot read image", "check that the DTLD images are unpacked there")
+        if raw.ndim == 2:
+            bgr = cv2.cvtColor(raw, cv2.COLOR_BAYER_GB2BGR)
+            bgr = np.right_shift(bgr, 4).astype(np.uint8) if bgr.dtype == np.uint16 else bgr
+        else:
+            bgr = raw if raw.dtype == np.uint8 else np.right_shift(raw, 4).astype(np.uint8)
+        return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if img is None:
+        raise DatasetError(f"{path}: cannot read image", "check that the dataset was written completely")
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def load_frame(clip: Clip, k: int, letterbox: Letterbox) -> np.ndarray:
+    """Frame k of ``clip`` as uint8 RGB in the network input size (letterboxed)."""
+    path = clip.frames[k].path
+    img = load_image(path, clip.image_format)
+    if img.shape[:2] != (clip.height, clip.width):
+        raise DatasetError(f"{path}: image is {img.shape[1]}x{img.shape[0]}, its labels say {clip.width}x{clip.height}",
+                           "regenerate the clip or fix width/height in its labels")
+    return letterbox.apply(img)
+
+
+def frame_window(t: int, n: int, stride: int = 1) -> list[int]:
+    """Frame indices read for the current frame t, oldest first: ``t - (n - 1) stride .. t``.
+
+    Before the clip's start the first frame is repeated, as a runtime does at start-up.
+    """
+    return [max(0, t - (n - 1 - k) * stride) for k in range(n)]
+
+
+# -- training dataset ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AugmentConfig:
+    """Training augmentation; one draw is applied alike to all n frames of a sample.
+
+    Attributes:
+        enabled: off for validation and evaluation.
+        brightness_ev: exposure jitter, gain ``2 ** U(-b, b)`` [EV].
+        contrast: contrast jitter ``1 + U(-c, c)`` around the frame mean.
+        saturation: saturation jitter ``1 + U(-s, s)``.
+        noise_std_dn: per-frame Gaussian noise std [DN of 255], drawn ``U(0, std)``.
+        scale_min, scale_max: scale jitter (log-uniform).
+        flip_prob: horizontal flip probability (arrow labels are swapped left <-> right).
+        crop_w, crop_h: training crop size [px]; 0 means the full network input. The network is
+            translation-equivariant, so crop-trained weights run on full frames.
+        crop_on_light_prob: probability that the crop is placed to contain a random light.
+        min_kept_fraction: a light cut by the crop stays a target when at least this fraction
+            of its box is inside; otherwise it becomes an ignore region.
+
+    No hue jitter: hue is what tells red from yellow from green.
+    """
+
+    enabled: bool = True
+    brightness_ev: float = 0.6
+    contrast: float = 0.25
+    saturation: float = 0.3
+    noise_std_dn: float = 4.0
+    scale_min: float = 0.8
+    scale_max: float = 1.25
+    flip_prob: float = 0.5
+    crop_w: int = 320
+    crop_h: int = 192
+    crop_on_light_prob: float = 0.8
+    min_kept_fraction: float = 0.6
+
+
+@dataclass
+class Sample:
+    """What :class:`VitlrDataset` returns.
+
+    Attributes:
+        frames: float32 (n, 3, H, W) RGB in [0, 1], oldest first, the last is frame t.
+        boxes: float32 (k, 4) xyxy [px, network input / crop] of the ground truth of frame t.
+        labels: int64 (k,) state index.
+        ignore: float32 (j, 4) xyxy [px] ignore regions.
+        arrows: k arrow labels (after a flip).
+        key: (clip index, frame index).
+    """
+
+    frames: np.ndarray
+    boxes: np.ndarray
+    labels: np.ndarray
+    ignore: np.ndarray
+    arrows: list
+    key: tuple
+
+
+class VitlrDataset:
+    """All frames of some clips as training/validation samples (a torch-style map dataset).
+
+    ``ds[i]`` is the :class:`Sample` for frame t of a clip with its n - 1 predecessors, in the
+    network input size (letterboxed), augmented when ``augment.enabled``. The draw depends only on
+    ``(seed, epoch, i)``: call :meth:`set_epoch` each epoch; the same seed gives the same data.
+    """
+
+    def __init__(self, clips: Sequence[Clip], frames: int, input_size: tuple[int, int], state_set: str = "4",
+                 policy: TargetPolicy = TargetPolicy(), augment: AugmentConfig = AugmentConfig(enabled=False),
+                 seed: int = 0, frame_stride: int = 1) -> None:
+        self.clips = list(clips)
+        self.n = int(frames)
+        self.input_size = (int(input_size[0]), int(input_size[1]))
+        self.state_set = state_set
+        self.policy = policy
+        self.augment = augment
+        self.seed = int(seed)
+        self.stride = int(frame_stride)
+        self.epoch = 0
+        self.index = [(ci, t) for ci, c in enumerate(self.clips) for t in range(len(c.frames))]
+        if augment.enabled and augment.crop_w and augment.crop_h:
+            if augment.crop_w > self.input_size[0] or augment.crop_h > self.input_size[1]:
+                raise DatasetError(f"crop {augment.crop_w}x{augment.crop_h} is larger than the input "
+                                   f"{self.input_size[0]}x{self.input_size[1]}", "use a smaller --crop or 0 (full frame)")
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = int(epoch)
+
+    def output_size(self) -> tuple[int, int]:
+        """(W, H) of the returned frames."""
+        a = self.augment
+        if a.enabled and a.crop_w and a.crop_h:
+            return a.crop_w, a.crop_h
+        return self.input_size
+
+    def __getitem__(self, i: int) -> Sample:
+        ci, t = self.index[i]
+        clip = self.clips[ci]
+        lb = Letterbox.fit(clip.width, clip.height, *self.input_size)
+        imgs = [load_frame(clip, k, lb) for k in frame_window(t, self.n, self.stride)]
+        tg = make_targets(clip.frames[t], self.policy, self.state_set)
+        boxes, ignore = lb.boxes_to_input(tg.boxes), lb.boxes_to_input(tg.ignore)
+        arrows = [clip.frames[t].arrows[j] for j in tg.index]
+        labels = tg.labels
+        if self.augment.enabled:
+            rng = np.random.default_rng([self.seed, self.epoch, i])
+            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows)
+            frames = np.stack(imgs).transpose(0, 3, 1, 2)
+        else:
+            frames = np.stack(imgs).astype(np.float32).transpose(0, 3, 1, 2) * np.float32(1 / 255)
+        return Sample(np.ascontiguousarray(frames, dtype=np.float32), boxes.astype(np.float32).reshape(-1, 4),
+                      labels.astype(np.int64), ignore.astype(np.float32).reshape(-1, 4), arrows, (ci, t))
+
+    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows):
+        a = self.augment
+        in_w, in_h = self.input_size
+        out_w, out_h = self.output_size()
+        # Geometry: scale, then an (out_w, out_h) window, the same for every frame.
+        s = float(np.exp(rng.uniform(np.log(a.scale_min), np.log(a.scale_max))))
+        sw, sh = max(1, round(in_w * s)), max(1, round(in_h * s))
+        s_x, s_y = sw / in_w, sh / in_h
+        sc = np.array([s_x, s_y, s_x, s_y], np.float32)
+        boxes, ignore = boxes * sc, ignore * sc
+        lo_x, hi_x = min(0, sw - out_w), max(0, sw - out_w)
+        lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
+        if len(boxes) and rng.random() < a.crop_on_light_prob:
+            b = boxes[rng.integers(len(boxes))]
+            lo_x, hi_x = _clamp_range(b[2] - out_w, b[0], lo_x, hi_x)
+            lo_y, hi_y = _clamp_range(b[3] - out_h, b[1], lo_y, hi_y)
+        ox = int(np.floor(rng.uniform(lo_x, hi_x + 1e-6)))
+        oy = int(np.floor(rng.uniform(lo_y, hi_y + 1e-6)))
+        flip = rng.random() < a.flip_prob
+        # Photometric draw, shared by the frames (a consistent camera); noise is per frame.
+        gain = float(2.0 ** rng.uniform(-a.brightness_ev, a.brightness_ev))
+        contrast = 1.0 + float(rng.uniform(-a.contrast, a.contrast))
+        sat = 1.0 + float(rng.uniform(-a.saturation, a.saturation))
+        noise = float(rng.uniform(0, a.noise_std_dn)) / 255.0
+        out = []
+        for img in imgs:
+            if (sw, sh) != (in_w, in_h):
+                img = cv2.resize(img, (sw, sh), interpolation=cv2.INTER_LINEAR)
+            canvas = np.zeros((out_h, out_w, 3), np.uint8)
+            x0, y0 = max(0, ox), max(0, oy)
+            x1, y1 = min(sw, ox + out_w), min(sh, oy + out_h)
+            canvas[y0 - oy:y1 - oy, x0 - ox:x1 - ox] = img[y0:y1, x0:x1]
+            if flip:
+                canvas = canvas[:, ::-1]
+            f = canvas.astype(np.float32) * np.float32(gain / 255.0)
+            mean = f.mean()
+            f = (f - mean) * np.float32(contrast) + mean
+            grey = f.mean(axis=2, keepdims=True)
+            f = (f - grey) * np.float32(sat) + grey
+            if noise > 0:
+                f = f + rng.normal(0.0, noise, f.shape).astype(np.float32)
+            out.append(np.clip(f, 0.0, 1.0))
+        shift = np.array([ox, oy, ox, oy], np.float32)
+        boxes, ignore = boxes - shift, ignore - shift
+        keep, clipped = _clip_boxes(boxes, out_w, out_h, a.min_kept_fraction, self.policy.min_box_px)
+        _, ign_clipped = _clip_boxes(ignore, out_w, out_h, 0.0, 0.0)
+        ign_vis = _visible(ignore, out_w, out_h)
+        ignore = np.concatenate([ign_clipped[ign_vis], clipped[~keep & _visible(boxes, out_w, out_h)]])
+        boxes, labels = clipped[keep], labels[keep]
+        arrows = [arrows[j] for j in np.nonzero(keep)[0]]
+        if flip:
+            boxes = _flip(boxes, out_w)
+            ignore = _flip(ignore, out_w)
+            arrows = [_ARROW_FLIP.get(x, x) for x in arrows]
+        return out, boxes, labels, ignore, arrows
+
+
+def _clamp_range(lo: float, hi: float, lo_all: int, hi_all: int) -> tuple[int, int]:
+    lo2, hi2 = max(lo_all, int(np.ceil(lo))), min(hi_all, int(np.floor(hi)))
+    return (lo2, hi2) if lo2 <= hi2 else (lo_all, hi_all)
+
+
+def _visible(boxes: np.ndarray, w: int, h: int) -> np.ndarray:
+    return (boxes[:, 2] > 0) & (boxes[:, 0] < w) & (boxes[:, 3] > 0) & (boxes[:, 1] < h)
+
+
+def _clip_boxes(boxes: np.ndarray, w: int, h: int, min_frac: float, min_px: float):
+    """Clip (k, 4) boxes to the window; keep = enough of the box inside and big enough."""
+    c = boxes.copy()
+    c[:, [0, 2]] = c[:, [0, 2]].clip(0, w)
+    c[:, [1, 3]] = c[:, [1, 3]].clip(0, h)
+    area = (boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])
+    cw, ch = c[:, 2] - c[:, 0], c[:, 3] - c[:, 1]
+    frac = np.where(area > 0, cw * ch / np.maximum(area, 1e-6), 0.0)
+    keep = (frac >= min_frac) & (cw >= min_px) & (ch >= min_px) & (cw > 0) & (ch > 0)
+    return keep, c
+
+
+def _flip(boxes: np.ndarray, w: int) -> np.ndarray:
+    out = boxes.copy()
+    out[:, 0], out[:, 2] = w - boxes[:, 2], w - boxes[:, 0]
+    return out
+
+
+def collate(samples: Sequence[Sample]):
+    """Batch samples: (frames (B, n, 3, H, W) tensor, list of B target dicts of tensors)."""
+    import torch
+
+    frames = torch.from_numpy(np.stack([s.frames for s in samples]))
+    targets = [{"boxes": torch.from_numpy(s.boxes), "labels": torch.from_numpy(s.labels),
+                "ignore": torch.from_numpy(s.ignore)} for s in samples]
+    return frames, targets
