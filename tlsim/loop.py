@@ -235,7 +235,8 @@ class ClosedLoop:
         t3 = time.perf_counter()
         est = self.localizer.estimate(pose, self._dt)
         heads = list(stop.heads) if stop is not None else []
-        nearby = self.hdmap.heads_within(cx, cy, 200.0) if heads else []
+        # Every head the camera could resolve (ground truth reaches 200 m from the camera).
+        nearby = self.hdmap.heads_within(cx, cy, 400.0) if heads else []
         out = self.selector.select(detections, heads, est, t_s, other_heads=nearby)
         true_state = None
         if stop is not None:

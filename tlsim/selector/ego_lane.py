@@ -18,8 +18,10 @@
    relative to the radius) is selected; its state is the frame's raw ego-lane state. One
    refinement over the paper: the other heads in view (``other_heads``, e.g. the left-arrow head
    0.5 m beside the through head on the same pole) are projected too, and a detection that lies
-   nearer to one of them than to every governing head is not taken -- at 150 m such neighbours
-   are a couple of pixels apart, well inside the circle.
+   nearer to one of them than to every governing head is not taken, and a governing head whose
+   projection lies within half its radius of another head's projection is ambiguous and is not
+   used that frame (at 150 m the arrow head 0.5 m beside the through head on one pole is 3 px
+   away, inside the localization error; the mast-arm head over the lane stays usable).
 5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time.
 """
 
@@ -139,11 +141,13 @@ class EgoLaneSelector:
         projections = self.project(heads, est_pose)
         governing = {h.id for h in heads}
         others = self.project([h for h in other_heads if h.id not in governing], est_pose)
+        usable = [p for p in projections
+                  if all(math.hypot(p.uv[0] - o.uv[0], p.uv[1] - o.uv[1]) >= 0.5 * p.radius_px for o in others)]
         chosen, best = None, math.inf
         for det in detections:
             cu, cv = det.center
             nearest_other = min((math.hypot(cu - o.uv[0], cv - o.uv[1]) for o in others), default=math.inf)
-            for p in projections:
+            for p in usable:
                 d = math.hypot(cu - p.uv[0], cv - p.uv[1])
                 if d <= p.radius_px and d < nearest_other and d / p.radius_px < best:
                     chosen, best = det, d / p.radius_px
