@@ -212,14 +212,10 @@ def _buildings(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree
     for lane in hdmap.lanes.values():
         if lane.internal or lane.index != 0 or lane.length_m < 40:
             continue
-        shape = lane.shape
-        seg = np.linalg.norm(np.diff(shape, axis=0), axis=1)
-        s_cum = np.concatenate([[0], np.cumsum(seg)])
+        walk = _LaneWalk(lane.shape)
         s = float(rng.uniform(10, 30))
         while s < lane.length_m - 15:
-            i = int(np.clip(np.searchsorted(s_cum, s) - 1, 0, len(seg) - 1))
-            d = (shape[i + 1] - shape[i]) / max(seg[i], 1e-9)
-            p = shape[i] + d * (s - s_cum[i])
+            p, d = walk.at(s)
             right = np.array([d[1], -d[0]])
             length = float(rng.uniform(10, 24))
             depth = float(rng.uniform(8, 16))
@@ -241,6 +237,21 @@ def _buildings(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree
     layout.counts["buildings"] = count
 
 
+class _LaneWalk:
+    """Points along a lane centreline by arclength."""
+
+    def __init__(self, shape: np.ndarray) -> None:
+        self.shape = shape
+        self.seg = np.linalg.norm(np.diff(shape, axis=0), axis=1)
+        self.s_cum = np.concatenate([[0], np.cumsum(self.seg)])
+
+    def at(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(point (2,), unit direction (2,))`` at arclength ``s`` [m]."""
+        i = int(np.clip(np.searchsorted(self.s_cum, s) - 1, 0, len(self.seg) - 1))
+        d = (self.shape[i + 1] - self.shape[i]) / max(self.seg[i], 1e-9)
+        return self.shape[i] + d * (s - self.s_cum[i]), d
+
+
 def _tree(layout: WorldLayout, x: float, y: float, height: float, radius: float) -> None:
     trunk_h = 0.45 * height
     layout.mesh("trunk").add(*g.cylinder(np.array([x, y, 0.0]), 0.18, trunk_h + 0.5, sides=6))
@@ -253,15 +264,11 @@ def _trees(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree, ju
     for lane in hdmap.lanes.values():
         if lane.internal or lane.index != 0 or lane.length_m < 40:
             continue
-        shape = lane.shape
-        seg = np.linalg.norm(np.diff(shape, axis=0), axis=1)
-        s_cum = np.concatenate([[0], np.cumsum(seg)])
+        walk = _LaneWalk(lane.shape)
         for s in np.arange(float(rng.uniform(5, 20)), lane.length_m - 5, 18.0):
             if rng.random() > 0.35:
                 continue
-            i = int(np.clip(np.searchsorted(s_cum, s) - 1, 0, len(seg) - 1))
-            d = (shape[i + 1] - shape[i]) / max(seg[i], 1e-9)
-            p = shape[i] + d * (s - s_cum[i])
+            p, d = walk.at(s)
             right = np.array([d[1], -d[0]])
             c = p + right * (0.5 * lane.width_m + 0.25 + SIDEWALK_WIDTH_M + 1.5)
             if len(junctions) and np.min(np.hypot(*(junctions - c).T)) < 35.0:
@@ -279,14 +286,9 @@ def occluder_pose(hdmap: HDMap, occ: Occluder) -> tuple[float, float, float]:
 
     if occ.lane not in hdmap.lanes:
         raise SceneError(f"occluder lane '{occ.lane}' is not in the network", "use a lane id of the scene's network")
-    lane = hdmap.lanes[occ.lane]
-    shape = lane.shape
-    seg = np.linalg.norm(np.diff(shape, axis=0), axis=1)
-    s_cum = np.concatenate([[0], np.cumsum(seg)])
-    s = float(np.clip(occ.pos_m, 0, s_cum[-1]))
-    i = int(np.clip(np.searchsorted(s_cum, s) - 1, 0, len(seg) - 1))
-    d = (shape[i + 1] - shape[i]) / max(seg[i], 1e-9)
-    p = shape[i] + d * (s - s_cum[i]) + np.array([-d[1], d[0]]) * occ.lateral_m
+    walk = _LaneWalk(hdmap.lanes[occ.lane].shape)
+    p, d = walk.at(float(np.clip(occ.pos_m, 0, walk.s_cum[-1])))
+    p = p + np.array([-d[1], d[0]]) * occ.lateral_m
     return float(p[0]), float(p[1]), math.atan2(d[1], d[0])
 
 
