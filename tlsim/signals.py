@@ -46,7 +46,3 @@ _SUMO_TO_STATE = {
 def states_from_sumo(state_string: str) -> list[SignalState]:
     """Map a whole SUMO ``getRedYellowGreenState`` string, one state per link index."""
     return [SignalState.from_sumo(c) for c in state_string]
-
-
-#: SUMO's blinking codes: ``o`` is yellow blinking (lamp lit half the time), ``O`` dark.
-SUMO_BLINKING = "o"

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
@@ -105,11 +104,6 @@ class RoutePath:
         d = np.hypot(q[:, 0] - x_m, q[:, 1] - y_m)
         i = int(np.argmin(d))
         return float(self._s[i] + t[i] * self._seg_len[i])
-
-
-def heading_difference(a_rad: float, b_rad: float) -> float:
-    """Smallest signed angle ``a - b`` wrapped to (-pi, pi] [rad]."""
-    return (a_rad - b_rad + math.pi) % (2 * math.pi) - math.pi
 
 
 def _length(shape: np.ndarray) -> float:

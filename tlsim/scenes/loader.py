@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
@@ -151,8 +151,3 @@ def _stem(path: Path) -> str:
         if name.endswith(suffix):
             return name[: -len(suffix)]
     return path.stem
-
-
-def with_spec(scene: Scene, **changes) -> Scene:
-    """A copy of ``scene`` with fields of its spec replaced (e.g. ``ego=...``)."""
-    return replace(scene, spec=replace(scene.spec, **changes))

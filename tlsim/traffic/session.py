@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal, Optional, Sequence
 
 from tlsim.errors import NetworkError, SceneError, TrafficError
@@ -477,12 +476,6 @@ class TrafficSession:
 def _first_line(err: BaseException) -> str:
     text = str(err).strip() or type(err).__name__
     return text.splitlines()[0]
-
-
-def load_net_check(net_file: Path) -> None:
-    """Raise :class:`NetworkError` if ``net_file`` is missing (cheap check before starting SUMO)."""
-    if not Path(net_file).is_file():
-        raise NetworkError(f"network {net_file} does not exist", "check the path or rebuild the scene")
 
 
 def is_sumo_error(err: BaseException) -> bool:
