@@ -149,3 +149,29 @@ def test_letterbox_and_decode():
     d = decode(boxes, logits, lb)
     assert d.states.tolist() == [2] and d.scores[0] == pytest.approx(1 / (1 + np.exp(-3.0)), rel=1e-5)
     assert d.boxes[0] == pytest.approx(np.array([315, 182, 325, 202]) / 0.3125, rel=1e-4)
+
+
+def test_init_from_inflates_a_single_frame_model_exactly():
+    """ViTLR-1 -> ViTLR-5 inflation: on 5 identical frames the new model equals the source."""
+    import torch
+
+    from tlsim.perception.model import VitlrConfig, build_model, init_from
+
+    torch.manual_seed(0)
+    src = build_model(VitlrConfig.micro(1)).eval()
+    with torch.no_grad():
+        for p in src.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+        for m in src.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.running_mean.uniform_(-0.2, 0.2)
+                m.running_var.uniform_(0.5, 1.5)
+    dst = build_model(VitlrConfig.micro(5))
+    assert init_from(dst, src.state_dict(), 1) == []
+    dst.eval()
+    x = torch.rand(2, 1, 3, 96, 160)
+    with torch.no_grad():
+        b1, l1 = src(x)
+        b5, l5 = dst(x.repeat(1, 5, 1, 1, 1))
+    torch.testing.assert_close(b5, b1, atol=1e-5, rtol=1e-4)
+    torch.testing.assert_close(l5, l1, atol=1e-4, rtol=1e-4)

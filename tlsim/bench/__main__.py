@@ -29,6 +29,13 @@ def main(argv: list[str] | None = None) -> int:
     envp.add_argument("--steps", type=int, default=2000)
     envp.add_argument("--seed", type=int, default=0)
     envp.add_argument("--json", default=None, metavar="PATH")
+    perc = sub.add_parser("perception", help="ViTLR per backend: wall ms/frame streaming, NPU estimate, INT8 vs FP32 mAP")
+    perc.add_argument("--models", default="models", help="folder holding vitlr1, vitlr3, vitlr5 (default models)")
+    perc.add_argument("--data", default="data/stld", help="dataset whose test split gives the fixed frames")
+    perc.add_argument("--clips", type=int, default=4, help="test clips for the INT8 vs FP32 mAP (default 4)")
+    perc.add_argument("--frames", type=int, default=30, help="frames timed per backend (default 30)")
+    perc.add_argument("--threads", type=int, default=None, help="CPU threads of torch/onnxruntime (default: theirs)")
+    perc.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     from tlsim.fsutil import atomic_write_text
 
@@ -45,6 +52,12 @@ def main(argv: list[str] | None = None) -> int:
             from tlsim.bench.loop import bench_loop
 
             result = bench_loop(duration_s=args.duration, seed=args.seed)
+        elif args.target == "perception":
+            from pathlib import Path
+
+            from tlsim.bench.perception import bench_perception
+
+            result = bench_perception(Path(args.models), args.data, args.clips, args.frames, args.threads)
         elif args.target == "render":
             from tlsim.bench.render import bench_render
 

@@ -61,6 +61,33 @@ def predict_clip(model, clip, batch: int = 8, score_threshold: float = 0.01, max
     return dets
 
 
+def predict_clip_stream(stream, clip) -> list:
+    """Detections for every frame of ``clip`` from a :class:`tlsim.perception.runtime.StreamingVitlr`
+    (any backend), fed one frame at a time as on the vehicle."""
+    from tlsim.perception.data import load_image
+
+    stream.reset()
+    return [stream.push(load_image(f.path, clip.image_format)) for f in clip.frames]
+
+
+def evaluate_stream(stream, clips, policy, progress: bool = False) -> tuple[dict, list]:
+    """Like :func:`evaluate_model`, through a streaming runtime (torch, onnx or rknn backend)."""
+    from tlsim.perception.metrics import breakdowns, evaluate
+
+    cfg = stream.cfg
+    it = clips
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(clips, desc=f"eval {cfg.name} ({stream.backend.name})", unit="clip", leave=False)
+    dets = [predict_clip_stream(stream, c) for c in it]
+    records = image_records(clips, dets, policy, cfg.state_set)
+    res = evaluate(records, cfg.num_states, state_names=cfg.states)
+    res.update(breakdowns(records, cfg.num_states, cfg.states))
+    res["n_frames"] = cfg.frames
+    return res, records
+
+
 def image_records(clips, detections, policy, state_set: str, start_id: int = 0):
     """Join ground truth (after ``policy``) and detections into metric records, one per frame."""
     from tlsim.perception.data import FLAGS, make_targets
@@ -288,6 +315,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--split", default="test", choices=("train", "val", "test"), help="split to evaluate (default test)")
     p.add_argument("--json", required=True, metavar="PATH", help="write the metrics JSON here (report files next to it)")
     p.add_argument("--compare", nargs="*", default=[], metavar="MODEL", help="more model folders for the table and plots")
+    p.add_argument("--backend", default="torch", choices=("torch", "onnx", "rknn"),
+                   help="runtime: torch (batched), onnx or rknn (INT8 simulator), both streaming (default torch)")
     p.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
     p.add_argument("--batch", type=int, default=8, help="frames per backbone/head batch (default 8)")
     p.add_argument("--max-clips", type=int, default=0, help="evaluate only the first N clips of the split (0 = all)")
@@ -322,7 +351,15 @@ def main(argv: list[str] | None = None) -> int:
             policy = TargetPolicy(**meta.get("policy", {}))
             if args.min_visibility is not None:
                 policy = dataclasses.replace(policy, min_visibility=args.min_visibility)
-            res, _ = evaluate_model(model, clips, policy, batch=args.batch, progress=sys.stderr.isatty())
+            if args.backend == "torch":
+                res, _ = evaluate_model(model, clips, policy, batch=args.batch, progress=sys.stderr.isatty())
+            else:
+                from tlsim.perception.runtime import StreamingVitlr, make_backend
+
+                backend = make_backend(args.backend, model, d, threads=args.threads,
+                                       progress=lambda m: print(m, file=sys.stderr))
+                stream = StreamingVitlr(backend, model.cfg, score_threshold=0.01, max_detections=100)
+                res, _ = evaluate_stream(stream, clips, policy, progress=sys.stderr.isatty())
             fps = None if args.no_fps else measure_fps(model, args.threads)
             name = model.cfg.name if model.cfg.name not in results else f"{model.cfg.name}:{d}"
             results[name] = to_json(res, name, args.split, fps)

@@ -15,6 +15,7 @@ RKNN-friendly set); :func:`op_types` reads them back for a check.
 from __future__ import annotations
 
 import os
+import time
 import warnings
 from pathlib import Path
 
@@ -91,3 +92,152 @@ def op_types(path: str | os.PathLike) -> set[str]:
     import onnx
 
     return {node.op_type for node in onnx.load(str(path)).graph.node}
+
+
+# -- checks and the CLI ----------------------------------------------------------------------------
+
+
+def check_onnx(model: Vitlr, folder: str | os.PathLike, seed: int = 0) -> dict:
+    """ONNX checker on both files, and onnxruntime against torch on random inputs.
+
+    Returns ``{"backbone_max_abs_diff", "head_max_abs_diff", "ops"}``.
+    """
+    import numpy as np
+    import onnx
+    import onnxruntime as ort
+
+    folder = Path(folder)
+    cfg = model.cfg
+    g = torch.Generator().manual_seed(seed)
+    frame = torch.rand(1, 3, cfg.input_h, cfg.input_w, generator=g)
+    out = {"ops": {}}
+    model = model.eval()
+    with torch.no_grad():
+        feat = model.backbone(frame)
+        feats = [feat] + [model.backbone(torch.rand(1, 3, cfg.input_h, cfg.input_w, generator=g))
+                          for _ in range(cfg.frames - 1)]
+        ref = model.temporal_head.forward_maps(feats)
+    for name in ("backbone", "head"):
+        path = folder / f"{name}.onnx"
+        onnx.checker.check_model(onnx.load(str(path)))
+        out["ops"][name] = sorted(op_types(path))
+        sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        if name == "backbone":
+            got = sess.run(None, {"frame": frame.numpy()})
+            out["backbone_max_abs_diff"] = float(np.abs(got[0] - feat.numpy()).max())
+        else:
+            got = sess.run(None, {f"feat_{k}": f.numpy() for k, f in enumerate(feats)})
+            out["head_max_abs_diff"] = float(max(np.abs(a - b.numpy()).max() for a, b in zip(got, ref)))
+    return out
+
+
+def select_quantization(model, model_dir, clips, policy, candidates, progress=print) -> tuple[dict, list]:
+    """Build the INT8 model with each candidate setting and keep the one whose mAP@0.5 on
+    ``clips`` is closest to the float ONNX model's -> (chosen settings, table rows)."""
+    from tlsim.perception.evaluate import evaluate_stream
+    from tlsim.perception.rknn_build import RknnBackend
+    from tlsim.perception.runtime import OnnxBackend, StreamingVitlr, ensure_onnx
+
+    ref_stream = StreamingVitlr(OnnxBackend(ensure_onnx(model, model_dir)), model.cfg, 0.01, 100)
+    ref, _ = evaluate_stream(ref_stream, clips, policy)
+    rows = [{"setting": "fp32 onnx", "map50": ref["map50"], "f1": ref["f1"]}]
+    progress(f"fp32 onnx: mAP@0.5 {ref['map50']:.4f} on {sum(len(c.frames) for c in clips)} frames")
+    best = None
+    for quant in candidates:
+        t0 = time.perf_counter()
+        backend = RknnBackend.build(model, model_dir, quant=quant)
+        res, _ = evaluate_stream(StreamingVitlr(backend, model.cfg, 0.01, 100), clips, policy)
+        backend.release()
+        label = quant["algorithm"] + (" + auto hybrid" if quant.get("auto_hybrid") else "")
+        row = {"setting": label, **quant, "map50": res["map50"], "f1": res["f1"],
+               "delta_points": 100 * (res["map50"] - ref["map50"]), "seconds": time.perf_counter() - t0}
+        rows.append(row)
+        progress(f"int8 {label}: mAP@0.5 {res['map50']:.4f} ({row['delta_points']:+.2f} points), {row['seconds']:.0f} s")
+        if best is None or abs(row["delta_points"]) < abs(best["delta_points"]) - 0.05:
+            best = row
+    return {k: best[k] for k in ("algorithm", "method", "auto_hybrid")}, rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tlsim.perception.export --model models/vitlr3 [--rknn] [--data data/stld]``.
+
+    Writes ``<model>/onnx/{backbone,head}.onnx`` (checked: ONNX checker, onnxruntime vs torch).
+    With ``--rknn`` it also measures the INT8 quantization candidates on ``--clips`` validation
+    clips, writes the choice to ``<model>/rknn/quant.json`` (with the measured table) and rknn's
+    per-layer ``accuracy_analysis`` of the chosen build under ``<model>/rknn/``.
+    """
+    import argparse
+    import json
+    import sys
+    import time as _time
+
+    from tlsim.errors import TlsimError
+
+    p = argparse.ArgumentParser(prog="python -m tlsim.perception.export", description=main.__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--model", required=True, help="model folder, e.g. models/vitlr3")
+    p.add_argument("--rknn", action="store_true", help="also choose and record the INT8 RKNN quantization")
+    p.add_argument("--data", default="data/stld", help="dataset for the quantization choice (val split)")
+    p.add_argument("--clips", type=int, default=8, help="validation clips for the choice (default 8)")
+    p.add_argument("--algorithms", default="normal,kl_divergence,mmse", help="candidate quantization algorithms")
+    p.add_argument("--hybrid", action="store_true", help="also try rknn's automatic hybrid quantization")
+    p.add_argument("--threads", type=int, default=2)
+    args = p.parse_args(argv)
+    try:
+        from tlsim.fsutil import atomic_write_text
+        from tlsim.perception.model import load_model_dir
+        from tlsim.perception.runtime import onnx_dir
+
+        torch.set_num_threads(args.threads)
+        model, meta = load_model_dir(args.model)
+        folder = onnx_dir(args.model)
+        export_onnx(model, folder)
+        check = check_onnx(model, folder)
+        bad = set(check["ops"]["backbone"]) | set(check["ops"]["head"])
+        if bad - ALLOWED_OPS:
+            raise TlsimError(f"the ONNX graphs use ops outside the RKNN set: {sorted(bad - ALLOWED_OPS)}",
+                             "replace those layers in tlsim/perception/model.py")
+        print(f"onnx: {folder}/backbone.onnx, head.onnx  (onnxruntime vs torch: backbone "
+              f"{check['backbone_max_abs_diff']:.2e}, head {check['head_max_abs_diff']:.2e})")
+        if args.rknn:
+            from tlsim.perception.calib import load_calibration
+            from tlsim.perception.data import TargetPolicy, load_image, read_clips
+            from tlsim.perception.postprocess import Letterbox, to_input
+            from tlsim.perception.rknn_build import (CALIB_DIR, QUANT_FILE, TARGET, RknnBackend, accuracy_analysis)
+
+            clips = read_clips(args.data, "val")[: args.clips]
+            if not clips:
+                raise TlsimError(f"{args.data} has no validation clips", "pass --data with a generated dataset")
+            policy = TargetPolicy(**meta.get("policy", {}))
+            cands = [{"algorithm": a.strip(), "method": "channel", "auto_hybrid": False}
+                     for a in args.algorithms.split(",") if a.strip()]
+            if args.hybrid:
+                cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": True})
+            t0 = _time.perf_counter()
+            chosen, rows = select_quantization(model, args.model, clips, policy, cands)
+            rdir = Path(args.model) / "rknn"
+            record = {**chosen, "target": TARGET, "measured_on": f"{len(clips)} val clips of {args.data}",
+                      "candidates": rows, "seconds": _time.perf_counter() - t0,
+                      "command": "python -m tlsim.perception.export " + " ".join(argv if argv is not None else sys.argv[1:])}
+            atomic_write_text(rdir / QUANT_FILE, json.dumps(record, indent=1) + "\n")
+            backend = RknnBackend.build(model, args.model, quant=chosen)
+            window = load_calibration(CALIB_DIR)[0]
+            cfg = model.cfg
+            xs = []
+            for path in window[-cfg.frames:]:
+                img = load_image(path)
+                xs.append(to_input(Letterbox.fit(img.shape[1], img.shape[0], cfg.input_w, cfg.input_h).apply(img))[None])
+            feats = [backend.backbone(x) for x in xs]
+            accuracy_analysis(backend, [xs[-1]], feats, rdir)
+            backend.release()
+            print(f"rknn: chose {chosen} -> {rdir / QUANT_FILE}; accuracy analysis in {rdir}")
+    except TlsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -671,6 +671,40 @@ def count_flops(model: Vitlr, streaming: bool = False) -> float:
     return float(backbone * (1 if streaming else cfg.frames) + head)
 
 
+def init_from(model: Vitlr, state: dict, src_frames: int) -> list[str]:
+    """Initialise ``model`` from another ViTLR's ``state`` (e.g. ViTLR-1 -> ViTLR-5); returns the
+    names of the tensors it could not take.
+
+    Tensors of equal shape are copied. The temporal projection's per-channel tensors (depthwise
+    kernel, BatchNorm) are tiled from ``src_frames`` to n frames and its pointwise weights are
+    tiled and scaled by ``src_frames / n`` (the I3D-style inflation): on n identical frames the
+    new model computes exactly what the source computed, so training starts from the source's
+    accuracy and learns the temporal mixing from there.
+    """
+    n = model.cfg.frames
+    if n % src_frames:
+        raise ConfigError(f"cannot inflate a {src_frames}-frame model to {n} frames", "use a source whose frames divide n")
+    rep = n // src_frames
+    mine = model.state_dict()
+    new, skipped = {}, []
+    for key, value in state.items():
+        if key not in mine:
+            skipped.append(key)
+            continue
+        target = mine[key]
+        if value.shape == target.shape:
+            new[key] = value
+        elif key.startswith("temporal_head.proj.pw.weight"):
+            new[key] = value.repeat(1, rep, 1, 1) / rep
+        elif key.startswith(("temporal_head.proj.dw.", "temporal_head.proj.bn.")) and value.dim() >= 1 \
+                and value.shape[0] * rep == target.shape[0]:
+            new[key] = value.repeat(rep, *([1] * (value.dim() - 1)))
+        else:
+            skipped.append(key)
+    model.load_state_dict({**mine, **new})
+    return skipped
+
+
 def build_model(cfg: VitlrConfig) -> Vitlr:
     """A freshly initialised :class:`Vitlr` for ``cfg``."""
     return Vitlr(cfg)

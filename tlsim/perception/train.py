@@ -76,6 +76,10 @@ class TrainConfig:
     val_max_clips: int = field(default=0, metadata={"help": "validate on the first N val clips (0 = all)"})
     augment: bool = field(default=True, metadata={"help": "training augmentation (--no-augment for tests, debugging)"})
     resume: bool = field(default=False, metadata={"help": "continue from <out>/last.pt"})
+    init: str = field(default="", metadata={"help": "initialise from a trained model folder (e.g. models/vitlr1; "
+                                                   "the temporal projection is inflated to n frames)"})
+    schedule_steps: int = field(default=0, metadata={"help": "length of the cosine schedule in steps "
+                                                             "(0 = epochs x steps per epoch)"})
 
     def __post_init__(self) -> None:
         for key in ("epochs", "batch", "threads"):
@@ -91,7 +95,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format")
+                 "data_format", "init")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -311,11 +315,17 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     steps_per_epoch = len(ds) // cfg.batch
     if steps_per_epoch < 1:
         raise ConfigError(f"{cfg.data}: {len(ds)} train frames is fewer than one batch of {cfg.batch}", "pass a smaller --batch")
-    total_steps = steps_per_epoch * cfg.epochs
+    total_steps = cfg.schedule_steps or steps_per_epoch * cfg.epochs
 
     # 2. model, optimiser, schedule, EMA
     torch.manual_seed(cfg.seed)
     model = build_model(mcfg)
+    if cfg.init and ck is None:
+        from tlsim.perception.model import init_from, load_model_dir
+
+        src, _ = load_model_dir(cfg.init)
+        skipped = init_from(model, src.state_dict(), src.cfg.frames)
+        print(f"initialised from {cfg.init} ({src.cfg.name}); not taken: {skipped or 'none'}", file=sys.stderr)
     model.train()
     criterion = VitlrLoss(loss_cfg, mcfg.num_states)
     opt = torch.optim.AdamW(param_groups(model, cfg.weight_decay), lr=cfg.lr, betas=(0.9, 0.999))

@@ -12,9 +12,10 @@ BACKENDS = ("rknn", "onnx", "torch")
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 
 
-def make_recognizer(perception: str = "oracle", backend: str = "rknn", models_dir: Path = MODELS_DIR):
+def make_recognizer(perception: str = "oracle", backend: str = "rknn", models_dir: Path = MODELS_DIR,
+                    threads: int | None = None, progress=None):
     """``oracle`` (ground truth), ``none`` (no camera: returns None) or a trained ViTLR model
-    from ``models/<name>`` on ``backend``."""
+    from ``models/<name>`` on ``backend`` (``progress``: callable(str) for start-up lines)."""
     if perception == "none":
         return None
     if perception == "oracle":
@@ -28,5 +29,6 @@ def make_recognizer(perception: str = "oracle", backend: str = "rknn", models_di
         raise TlsimError(f"model {model} has no trained weights yet",
                          f"train it with `python -m tlsim.perception.train --frames {perception[5:]} --data data/stld --out runs/{perception}`, "
                          "or use --perception oracle")
-    raise TlsimError(f"the {backend} runtime for {perception} is not built yet (deployment issue)",
-                     "use --perception oracle until the ViTLR runtime lands")
+    from tlsim.recognition.vitlr import VitlrRecognizer
+
+    return VitlrRecognizer(model, backend, threads=threads, progress=progress)

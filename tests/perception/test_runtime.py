@@ -1,0 +1,169 @@
+"""The deployed ViTLR: ONNX export, streaming runtime on torch/onnx/rknn, NPU timing, recognizer."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from tlsim.perception.data import frame_window, load_image, read_stld
+from tlsim.perception.export import ALLOWED_OPS, check_onnx, export_onnx
+from tlsim.perception.model import VitlrConfig, build_model, save_model_dir
+from tlsim.perception.postprocess import Letterbox, decode, maps_to_queries, to_input
+from tlsim.perception.runtime import OnnxBackend, StreamingVitlr, TorchBackend, make_backend
+
+
+def _model(frames=3, seed=0, **kw):
+    torch.manual_seed(seed)
+    model = build_model(VitlrConfig.micro(frames, **kw)).eval()
+    # Untrained box heads start at zero, a constant output that rknn folds away: perturb them
+    # so the graph is what a trained model's is.
+    with torch.no_grad():
+        for p in model.parameters():
+            p.add_(0.02 * torch.randn_like(p))
+    return model
+
+
+@pytest.fixture(scope="module")
+def model_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("models") / "vitlr3"
+    save_model_dir(_model(), folder)
+    return folder
+
+
+def _clip_images(stld_root, n=30):
+    """n frames: the synthetic clips' frames back to back (a 30-frame stream)."""
+    frames = [f for c in read_stld(stld_root, "train") for f in c.frames]
+    return [load_image(f.path) for f in frames[:n]]
+
+
+def test_onnx_matches_torch_and_uses_rknn_ops(model_dir):
+    from tlsim.perception.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    export_onnx(model, model_dir / "onnx")
+    check = check_onnx(model, model_dir / "onnx")
+    assert check["backbone_max_abs_diff"] <= 1e-4
+    assert check["head_max_abs_diff"] <= 1e-4
+    assert set(check["ops"]["backbone"]) | set(check["ops"]["head"]) <= ALLOWED_OPS
+
+
+@pytest.mark.parametrize("backend", ["torch", "onnx"])
+def test_streaming_matches_the_full_model_on_a_30_frame_clip(stld_root, model_dir, backend):
+    """The ring buffer of cached backbone features gives the full model's output at every frame."""
+    from tlsim.perception.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    cfg = model.cfg
+    images = _clip_images(stld_root, 30)
+    assert len(images) == 30
+    be = make_backend(backend, model, model_dir)
+    stream = StreamingVitlr(be, cfg, score_threshold=0.0, max_detections=10**6)
+    lb = Letterbox.fit(images[0].shape[1], images[0].shape[0], cfg.input_w, cfg.input_h)
+    x_all = torch.from_numpy(to_input(np.stack([lb.apply(im) for im in images])))
+    for t, image in enumerate(images):
+        got = stream.push(image)
+        window = x_all[frame_window(t, cfg.frames, cfg.frame_stride)][None]
+        with torch.no_grad():
+            boxes, logits = model(window)
+        want = decode(boxes[0].numpy(), logits[0].numpy(), lb, 0.0, 10**6)
+        order_got, order_want = np.argsort(got.queries), np.argsort(want.queries)
+        np.testing.assert_array_equal(got.queries[order_got], want.queries[order_want])
+        np.testing.assert_allclose(got.scores[order_got], want.scores[order_want], atol=1e-4)
+        np.testing.assert_allclose(got.boxes[order_got], want.boxes[order_want], atol=1e-2)
+
+
+def test_stream_reset_forgets_history(stld_root, model_dir):
+    from tlsim.perception.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    images = _clip_images(stld_root, 4)
+    stream = StreamingVitlr(TorchBackend(model), model.cfg, score_threshold=0.0, max_detections=10**6)
+    first = stream.push(images[3])
+    for im in images[:3]:
+        stream.push(im)
+    stream.reset()
+    again = stream.push(images[3])
+    np.testing.assert_allclose(first.scores, again.scores, atol=1e-6)
+
+
+def test_stream_rejects_a_wrong_frame(model_dir):
+    from tlsim.errors import ConfigError
+    from tlsim.perception.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    stream = StreamingVitlr(TorchBackend(model), model.cfg)
+    with pytest.raises(ConfigError, match="uint8 RGB"):
+        stream.push(np.zeros((96, 160), dtype=np.float32))
+
+
+def test_rknn_int8_simulator_runs_and_tracks_float(stld_root, model_dir):
+    """The real rknn-toolkit2 INT8 build for rv1126b, calibrated on the committed set."""
+    from tlsim.perception.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    lines = []
+    be = make_backend("rknn", model, model_dir, progress=lines.append)
+    assert any("simulator ready" in line for line in lines)
+    ref = OnnxBackend(model_dir / "onnx")
+    images = _clip_images(stld_root, 3)
+    lb = Letterbox.fit(images[0].shape[1], images[0].shape[0], model.cfg.input_w, model.cfg.input_h)
+    xs = [to_input(lb.apply(im))[None] for im in images]
+    f_int8 = [be.backbone(x) for x in xs]
+    f_ref = [ref.backbone(x) for x in xs]
+    assert f_int8[0].shape == f_ref[0].shape
+    cos = float(np.dot(f_int8[0].ravel(), f_ref[0].ravel())
+                / (np.linalg.norm(f_int8[0]) * np.linalg.norm(f_ref[0])))
+    assert cos > 0.95
+    b8, l8 = be.head(f_ref)
+    bf, lf = ref.head(f_ref)
+    assert b8.shape == bf.shape and l8.shape == lf.shape
+    assert np.abs(b8 - bf).mean() < 0.05
+    be.release()
+
+
+def test_npu_model_meets_its_anchors_and_the_cache_bounds_cost(tmp_path):
+    from tlsim.perception import npu
+
+    cal = npu.calibrate()
+    for name in ("yolox_s", "yolov5n"):
+        assert abs(cal.anchors[name]["error_pct"]) < 1.0
+        assert abs(cal.anchors[name]["counted_gflops"] / cal.anchors[name]["published_gflops"] - 1) < 0.1
+    assert "held_out_yolov5n_from_yolox_s" in cal.anchors
+    assert cal.chip("rv1126b").e_dense_macs > cal.chip("rv1126").e_dense_macs
+    ests = {}
+    for n in (3, 5):
+        model = _model(n)
+        export_onnx(model, tmp_path / f"v{n}")
+        ests[n] = {s: npu.estimate(tmp_path / f"v{n}", n, "rv1126", streaming=s)["ms"] for s in (True, False)}
+        assert ests[n][True] < ests[n][False]
+        assert npu.estimate(tmp_path / f"v{n}", n, "rv1126b")["ms"] < ests[n][True]
+    assert ests[5][True] <= 1.25 * ests[3][True]
+
+
+def test_recognizer_from_a_model_folder(stld_root, model_dir):
+    from tlsim.recognition.base import Detection
+    from tlsim.recognition.factory import make_recognizer
+    from tlsim.signals import SignalState
+
+    (model_dir / "metrics.json").write_text(json.dumps({"score_threshold": 0.0}))
+    rec = make_recognizer("vitlr3", "onnx", models_dir=model_dir.parent)
+    assert rec.name == "vitlr3-onnx"
+    assert rec.score_threshold == pytest.approx(0.05)  # the floor
+    images = _clip_images(stld_root, 2)
+    dets = rec.infer_image(images[0])
+    assert all(isinstance(d, Detection) and d.state in (SignalState.RED, SignalState.YELLOW, SignalState.GREEN,
+                                                          SignalState.OFF) for d in dets)
+    assert all(d.score >= 0.05 for d in dets)
+    assert 0 < rec.npu_latency_s("rv1126") < 1.0
+    (model_dir / "metrics.json").unlink()
+
+
+def test_factory_names_missing_weights(tmp_path):
+    from tlsim.errors import TlsimError
+    from tlsim.recognition.factory import make_recognizer
+
+    with pytest.raises(TlsimError, match="no trained weights"):
+        make_recognizer("vitlr5", "onnx", models_dir=tmp_path)

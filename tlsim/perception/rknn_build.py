@@ -1,0 +1,251 @@
+"""INT8 RKNN builds of ViTLR for the ``rv1126b`` NPU, run in rknn-toolkit2's simulator.
+
+rknn-toolkit2 (2.x) cannot target the paper's original RV1126: that chip needs the old
+toolkit v1. We target its successor, the **RV1126B**; :mod:`tlsim.perception.npu` still
+estimates latency for both chips.
+
+Two RKNN models are built from the ONNX halves (:mod:`tlsim.perception.export`): the backbone
+(one frame in) and the temporal head (n feature maps in). Both are quantized ``w8a8`` per
+channel. Calibration (:mod:`tlsim.perception.calib`): the backbone sees every frame of the
+committed set (``models/calib``, 100 frames); the head sees the float backbone's features of
+each window of n consecutive frames. The quantization algorithm (and whether rknn's automatic
+hybrid quantization keeps some layers in float16) is chosen by measurement
+(``python -m tlsim.perception.export --model M --rknn``) and stored in
+``models/<name>/rknn/quant.json``; the build reads it.
+
+The simulator cannot execute a saved ``.rknn`` file on x86: ``load_onnx`` and ``build`` must
+run in the process before ``init_runtime``. So the rknn backend builds at start-up (tens of
+seconds, with progress lines). What can be cached is: the ONNX export, and the calibration
+tensors (under ``~/.cache/tlsim/rknn``, keyed by the ONNX and calibration contents).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tlsim.errors import TlsimError
+
+TARGET = "rv1126b"
+CALIB_DIR = Path(__file__).resolve().parents[2] / "models" / "calib"
+QUANT_FILE = "quant.json"
+DEFAULT_QUANT = {"algorithm": "normal", "method": "channel", "auto_hybrid": False}
+ALGORITHMS = ("normal", "kl_divergence", "mmse")
+
+
+class RknnBuildError(TlsimError):
+    """rknn-toolkit2 refused to load, build or initialise a model."""
+
+
+def cache_root() -> Path:
+    return Path(os.environ.get("TLSIM_CACHE", Path.home() / ".cache" / "tlsim")) / "rknn"
+
+
+def read_quant(model_dir: str | os.PathLike) -> dict:
+    """The model's chosen quantization settings (defaults where no choice was measured)."""
+    path = Path(model_dir) / "rknn" / QUANT_FILE
+    if not path.is_file():
+        return dict(DEFAULT_QUANT)
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return {**DEFAULT_QUANT, **{k: data[k] for k in DEFAULT_QUANT if k in data}}
+
+
+def _digest(*paths: Path, extra: str = "") -> str:
+    h = hashlib.sha256(extra.encode())
+    for p in paths:
+        h.update(Path(p).read_bytes())
+    return h.hexdigest()[:16]
+
+
+@contextlib.contextmanager
+def _quiet(enabled: bool = True):
+    """rknn-toolkit2 prints progress bars and warnings on stdout/stderr (fd level): hide them."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        os.dup2(null.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+
+
+def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> tuple[Path, Path]:
+    """Write (or reuse) the calibration ``.npy`` files -> (backbone dataset.txt, head dataset.txt).
+
+    The head's inputs are the float ONNX backbone's features of the frames, so the head is
+    calibrated on what it will be fed (up to the backbone's own INT8 error).
+    """
+    import onnxruntime as ort
+
+    from tlsim.perception.calib import load_calibration
+    from tlsim.perception.data import load_image
+    from tlsim.perception.postprocess import Letterbox, to_input
+
+    cfg = model.cfg
+    windows = load_calibration(calib_dir)
+    files = [p for w in windows for p in w]
+    key = _digest(onnx_dir / "backbone.onnx", onnx_dir / "head.onnx", *files,
+                  extra=f"{cfg.frames}/{cfg.frame_stride}/{cfg.input_w}x{cfg.input_h}")
+    folder = cache_root() / f"{cfg.name}-{key}"
+    bb_txt, hd_txt = folder / "backbone.txt", folder / "head.txt"
+    if bb_txt.is_file() and hd_txt.is_file():
+        return bb_txt, hd_txt
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    # Written into a temporary folder and renamed: an interrupted run leaves no half cache.
+    tmp = Path(tempfile.mkdtemp(prefix=".calib-", dir=folder.parent))
+    sess = ort.InferenceSession(str(onnx_dir / "backbone.onnx"), providers=["CPUExecutionProvider"])
+    bb_lines, hd_lines = [], []
+    for w, paths in enumerate(windows):
+        feats = []
+        for k, path in enumerate(paths):
+            img = load_image(path)
+            lb = Letterbox.fit(img.shape[1], img.shape[0], cfg.input_w, cfg.input_h)
+            x = to_input(lb.apply(img))[None]
+            name = f"frame_{w:02d}_{k}.npy"
+            np.save(tmp / name, x)
+            bb_lines.append(str(folder / name))
+            feats.append(sess.run(None, {"frame": x})[0])
+        span = (cfg.frames - 1) * cfg.frame_stride + 1
+        # Every full n-frame window inside the calibration window (n = 1: every frame).
+        for t in range(span - 1, len(feats)):
+            names = []
+            for j, k in enumerate(range(t - span + 1, t + 1, cfg.frame_stride)):
+                name = f"feat_{w:02d}_{t}_{j}.npy"
+                np.save(tmp / name, feats[k])
+                names.append(str(folder / name))
+            hd_lines.append(" ".join(names))
+        if span > len(feats):  # a window shorter than the model's span: repeat the first frame
+            names = []
+            for j in range(cfg.frames):
+                name = f"feat_{w:02d}_pad_{j}.npy"
+                np.save(tmp / name, feats[max(0, len(feats) - 1 - (cfg.frames - 1 - j) * cfg.frame_stride)])
+                names.append(str(folder / name))
+            hd_lines.append(" ".join(names))
+    (tmp / "backbone.txt").write_text("\n".join(bb_lines) + "\n")
+    (tmp / "head.txt").write_text("\n".join(hd_lines) + "\n")
+    try:
+        os.replace(tmp, folder)
+    except OSError:  # another process finished the same cache first
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return bb_txt, hd_txt
+
+
+def build_rknn(onnx_path: Path, dataset: Path, quant: dict, quiet: bool = True):
+    """load_onnx + INT8 build + simulator init_runtime -> the RKNN object."""
+    from rknn.api import RKNN
+
+    with _quiet(quiet):
+        rk = RKNN(verbose=False)
+        rk.config(target_platform=TARGET, quantized_dtype="w8a8", quantized_algorithm=quant["algorithm"],
+                  quantized_method=quant["method"], optimization_level=3)
+        steps = (("load_onnx", lambda: rk.load_onnx(str(onnx_path))),
+                 ("build", lambda: rk.build(do_quantization=True, dataset=str(dataset),
+                                            auto_hybrid=bool(quant["auto_hybrid"]))),
+                 ("init_runtime", lambda: rk.init_runtime()))
+        for name, step in steps:
+            ret = step()
+            if ret != 0:
+                rk.release()
+                raise RknnBuildError(f"rknn-toolkit2 {name} failed for {onnx_path} (code {ret})",
+                                     "re-export the ONNX files (python -m tlsim.perception.export --model ...) "
+                                     "and check rknn-toolkit2==2.5.0 with onnx 1.18 / protobuf 4.25")
+    return rk
+
+
+class RknnBackend:
+    """The INT8 model in rknn-toolkit2's simulator: backbone and head as two RKNN runtimes."""
+
+    name = "rknn"
+
+    def __init__(self, backbone_rknn, head_rknn, frames: int, quant: dict) -> None:
+        self._bb, self._hd, self.frames, self.quant = backbone_rknn, head_rknn, frames, quant
+
+    @classmethod
+    def build(cls, model, model_dir: str | os.PathLike, progress=None, quant: dict | None = None,
+              calib_dir: Path = CALIB_DIR) -> "RknnBackend":
+        """Export ONNX if needed, calibrate and build both halves, start the simulator."""
+        from tlsim.perception.runtime import ensure_onnx
+
+        say = progress or (lambda msg: None)
+        quant = {**read_quant(model_dir), **(quant or {})}
+        t0 = time.perf_counter()
+        onnx_dir = ensure_onnx(model, model_dir)
+        say(f"rknn {model.cfg.name}: calibration tensors ({calib_dir.name})")
+        bb_txt, hd_txt = calibration_tensors(model, onnx_dir, calib_dir)
+        say(f"rknn {model.cfg.name}: INT8 build of the backbone for {TARGET} ({quant['algorithm']})")
+        bb = build_rknn(onnx_dir / "backbone.onnx", bb_txt, quant)
+        say(f"rknn {model.cfg.name}: INT8 build of the temporal head ({model.cfg.frames} frames)")
+        hd = build_rknn(onnx_dir / "head.onnx", hd_txt, quant)
+        say(f"rknn {model.cfg.name}: simulator ready in {time.perf_counter() - t0:.0f} s")
+        return cls(bb, hd, model.cfg.frames, quant)
+
+    def backbone(self, x: np.ndarray) -> np.ndarray:
+        with _quiet():
+            out = self._bb.inference(inputs=[np.ascontiguousarray(x, dtype=np.float32)], data_format="nchw")
+        return np.asarray(out[0], dtype=np.float32)
+
+    def head(self, feats) -> tuple[np.ndarray, np.ndarray]:
+        with _quiet():
+            out = self._hd.inference(inputs=[np.ascontiguousarray(f, dtype=np.float32) for f in feats],
+                                     data_format=["nchw"] * len(feats))
+        if len(out) != 2:
+            raise RknnBuildError(f"the rknn head gave {len(out)} outputs, not 2 (boxes, logits)",
+                                 "rknn folds constant outputs away: export a trained model, not a fresh one")
+        return np.asarray(out[0], dtype=np.float32), np.asarray(out[1], dtype=np.float32)
+
+    def release(self) -> None:
+        for rk in (self._bb, self._hd):
+            with contextlib.suppress(Exception), _quiet():
+                rk.release()
+
+
+def accuracy_analysis(backend: RknnBackend, sample: list[np.ndarray], feats: list[np.ndarray], out_dir: Path) -> dict:
+    """rknn's per-layer accuracy analysis (simulator INT8 vs float) of both halves.
+
+    Writes ``backbone_error_analysis.txt`` and ``head_error_analysis.txt`` into ``out_dir`` and
+    returns the sizes of what it wrote. ``sample`` is one backbone input, ``feats`` one head window.
+    """
+    import shutil
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = {}
+    for name, rk, inputs in (("backbone", backend._bb, sample), ("head", backend._hd, feats)):
+        with tempfile.TemporaryDirectory() as tmp:
+            paths = []
+            for k, arr in enumerate(inputs):
+                p = Path(tmp) / f"in_{k}.npy"
+                np.save(p, arr)
+                paths.append(str(p))
+            snap = Path(tmp) / "snapshot"
+            with _quiet():
+                ret = rk.accuracy_analysis(inputs=paths, output_dir=str(snap))
+            if ret != 0:
+                raise RknnBuildError(f"rknn accuracy_analysis failed for the {name} (code {ret})",
+                                     "rebuild the model; the analysis needs the build in this process")
+            report = snap / "error_analysis.txt"
+            if report.is_file():
+                dest = out_dir / f"{name}_error_analysis.txt"
+                shutil.copyfile(report, dest)
+                written[name] = dest.stat().st_size
+    return written
