@@ -75,3 +75,19 @@ def test_nan_action_is_a_clear_error(cross4, tmp_path):
     with pytest.raises(TlsimError, match="non-finite"):
         loop.run()
     assert loop.session is None  # closed after the error
+
+
+def test_npu_latency_delays_the_selected_state(cross4):
+    """Through the NPU pipeline the selector sees each frame's result later; the state's age
+    includes the delay, and with a slow NPU most frames are dropped but the ego still stops."""
+    from tlsim.recognition.pipeline import PipelineConfig
+
+    scene, hdmap = cross4
+    ego = replace(scene.spec.ego, depart_s=20.0)
+    slow = ClosedLoop(scene, hdmap, load_agent("stop_line"), OracleRecognizer(), seed=0, duration_s=30.0, ego=ego,
+                      pipeline=PipelineConfig(capture_delay_s=0.03, npu_latency_s=0.15))
+    result = slow.run()
+    assert slow.pipeline.dropped > slow.pipeline.processed  # 0.15 s per frame at 15 Hz: 2 of 3 dropped
+    ages = [r.selected.age_s for r in result.records if r.selected.age_s != float("inf")]
+    assert min(ages) >= 0.18 - 1e-6  # capture delay + NPU latency at the least
+    assert result.summary["red_violations"] == 0 and result.summary["stopped_correctly"] == 1

@@ -29,6 +29,7 @@ from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.hdmap.routes import auto_ego_route
 from tlsim.judge import Judge, JudgeSample
 from tlsim.planning.interface import Observation, checked_action
+from tlsim.recognition.pipeline import NpuPipeline, PipelineConfig
 from tlsim.render.camera import Camera, Pose
 from tlsim.render.renderer import Frame, Renderer
 from tlsim.scenes.loader import Scene
@@ -96,12 +97,16 @@ class ClosedLoop:
         render: render camera frames (default: when there is a recognizer).
         keep_frames: keep every rendered frame in the records; otherwise each record's frame is
             handed to ``run``'s progress callback and then dropped.
+        pipeline: camera -> NPU timing (:mod:`tlsim.recognition.pipeline`). Default: a recognizer
+            with an NPU timing model (ViTLR) gets ``PipelineConfig()`` (capture delay, estimated
+            RV1126 latency, busy frames dropped); others (the oracle) answer at once.
     """
 
     def __init__(self, scene: Scene, hdmap: HDMap, agent, recognizer, seed: int = 0,
                  conditions: Optional[Conditions] = None, duration_s: Optional[float] = None,
                  renderer: str = "auto", keep_frames: bool = False, ego: Optional[EgoRoute] = None,
-                 camera: Optional[Camera] = None, signal_model=None, render: Optional[bool] = None) -> None:
+                 camera: Optional[Camera] = None, signal_model=None, render: Optional[bool] = None,
+                 pipeline: Optional[PipelineConfig] = None) -> None:
         self.scene, self.hdmap, self.agent, self.recognizer = scene, hdmap, agent, recognizer
         self.seed = int(seed)
         self.conditions = conditions or scene.spec.conditions
@@ -112,6 +117,11 @@ class ClosedLoop:
         self.ego_spec = ego or scene.spec.ego or auto_ego_route(hdmap, self.seed)
         self.signal_model = signal_model
         self.render = (recognizer is not None) if render is None else bool(render)
+        if pipeline is None and callable(getattr(recognizer, "npu_latency_s", None)):
+            pipeline = PipelineConfig()
+        self.pipeline = NpuPipeline(recognizer, pipeline) if (pipeline is not None and recognizer is not None) else None
+        self._last_out: Optional[SelectorOutput] = None
+        self._last_dets: list = []
         self._pending = None
         self.last_frame: Optional[Frame] = None
         self.session: Optional[TrafficSession] = None
@@ -137,6 +147,9 @@ class ClosedLoop:
         self.stats = SelectorStats()
         if self.recognizer is not None:
             self.recognizer.reset()
+        if self.pipeline is not None:
+            self.pipeline.reset()
+        self._last_out, self._last_dets = None, []
         if self.agent is not None:
             self.agent.reset()
         self.records = []
@@ -230,14 +243,33 @@ class ClosedLoop:
             self.renderer.sync(vehicles, around_xy=(cx, cy))
             frame = self.renderer.capture(pose, t_s, tls, ego.speed_mps, relevant)
         t2 = time.perf_counter()
-        if self.recognizer is not None:
-            detections = self.recognizer.infer(frame)
-        t3 = time.perf_counter()
         est = self.localizer.estimate(pose, self._dt)
         heads = list(stop.heads) if stop is not None else []
         # Every head the camera could resolve (ground truth reaches 200 m from the camera).
         nearby = self.hdmap.heads_within(cx, cy, 400.0) if heads else []
-        out = self.selector.select(detections, heads, est, t_s, other_heads=nearby)
+        if self.pipeline is None:
+            if self.recognizer is not None:
+                detections = self.recognizer.infer(frame)
+            t3 = time.perf_counter()
+            out = self.selector.select(detections, heads, est, t_s, other_heads=nearby)
+        else:
+            # The NPU answers later: the selector works on the frame the result came from (its
+            # pose estimate and map heads), at that frame's capture time, so ages include latency.
+            self.pipeline.submit(t_s, frame, (est, heads, nearby))
+            ready = self.pipeline.poll(t_s)
+            t3 = time.perf_counter()
+            out, detections = self._last_out, self._last_dets
+            for res in ready:
+                c_est, c_heads, c_nearby = res.context
+                detections = res.detections
+                out = self.selector.select(detections, c_heads, c_est, res.t_capture_s, other_heads=c_nearby)
+            if out is None:
+                out = SelectorOutput(SignalState.UNKNOWN, 0.0, float("inf"), None, None, ())
+            elif not ready:
+                out = replace(out, age_s=self.selector.arbiter.age_s(t_s), raw_state=None, chosen=None)
+            else:
+                out = replace(out, age_s=self.selector.arbiter.age_s(t_s))
+            self._last_out, self._last_dets = out, detections
         true_state = None
         if stop is not None:
             true_state = SignalState.from_sumo(tls[stop.link.tls_id][stop.link.index])
