@@ -3,7 +3,7 @@
 Each error channel (longitudinal and lateral position in the vehicle frame [m], yaw and
 pitch [rad]) is ``bias + white``: the bias is an Ornstein-Uhlenbeck process with stationary
 std ``bias_*`` and correlation time ``bias_tau_s``; the white noise has std ``*_std``. All of it
-comes from the seeded generator passed in.
+comes from the seeded generator passed in. A fixed ``offset_*`` is added on top (a calibration error).
 """
 
 from __future__ import annotations
@@ -30,13 +30,14 @@ class Localizer:
         self._bias_std = np.array([noise.bias_long_m, noise.bias_lat_m, noise.bias_yaw_rad, noise.bias_pitch_rad])
         self._white_std = np.array([noise.long_std_m, noise.lat_std_m, noise.yaw_std_rad, noise.pitch_std_rad])
         self.bias = self._bias_std * rng.standard_normal(4)
+        self.offset = np.array([noise.offset_long_m, noise.offset_lat_m, noise.offset_yaw_rad, 0.0])
         self.last_error = np.zeros(4)
 
     def estimate(self, true: Pose, dt_s: float) -> Pose:
         """The estimated pose ``dt_s`` seconds after the previous estimate."""
         a = math.exp(-max(dt_s, 0.0) / max(self.noise.bias_tau_s, 1e-6))
         self.bias = self.bias * a + self._bias_std * math.sqrt(max(1.0 - a * a, 0.0)) * self.rng.standard_normal(4)
-        err = self.bias + self._white_std * self.rng.standard_normal(4)
+        err = self.bias + self._white_std * self.rng.standard_normal(4) + self.offset
         self.last_error = err
         c, s = math.cos(true.yaw_rad), math.sin(true.yaw_rad)
         dx = err[0] * c - err[1] * s

@@ -227,6 +227,9 @@ class LocalizationNoise:
         yaw_std_rad, pitch_std_rad: white-noise std of yaw / pitch [rad].
         bias_long_m, bias_lat_m, bias_yaw_rad, bias_pitch_rad: std of the drifting bias.
         bias_tau_s: correlation time of the bias [s].
+        offset_long_m, offset_lat_m, offset_yaw_rad: a fixed error added to every estimate [m, m, rad]
+            (a calibration or map-alignment error). It is not part of the selector's believed
+            uncertainty, so it tests how the selector copes with an error it does not model.
     """
 
     long_std_m: float = 0.2
@@ -238,6 +241,9 @@ class LocalizationNoise:
     bias_yaw_rad: float = 0.003
     bias_pitch_rad: float = 0.003
     bias_tau_s: float = 10.0
+    offset_long_m: float = 0.0
+    offset_lat_m: float = 0.0
+    offset_yaw_rad: float = 0.0
 
 
 @dataclass(frozen=True)
