@@ -1,0 +1,103 @@
+"""Where cases run: ``local`` (a spawn-context process pool), ``ray`` (a Ray cluster) or ``inline``.
+
+Both call :func:`tlsim.suite.worker.run_case_file` once per case in a separate worker process
+(libsumo allows one simulation per process; a worker runs its cases one after another) and hand
+each result to ``on_result`` in the parent as soon as it arrives, so results are written case
+by case. The worker is the same function on both backends, so the results are identical.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Optional, Sequence
+
+from tlsim.errors import TlsimError
+
+OnResult = Callable[[dict], None]
+
+
+def _crash_result(case_path: str, name: str, why: str) -> dict:
+    return {"name": name, "file": case_path, "status": "error", "reasons": [why], "wall_s": 0.0}
+
+
+def run_inline(cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True) -> None:
+    """Run ``cases`` one after another in this process (for debugging and for tests that patch code)."""
+    from tlsim.suite.worker import run_case_file
+
+    for _name, path in cases:
+        on_result(run_case_file(path, out, video_on_failure))
+
+
+def run_local(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult,
+              video_on_failure: bool = True) -> None:
+    """Run ``cases`` (``(name, case_path)`` pairs) in ``workers`` spawned processes."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    from tlsim.suite.worker import run_case_file
+
+    pending = list(cases)
+    while pending:
+        # spawn, not fork: a forked child would inherit the parent's libsumo/pybullet state.
+        with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(run_case_file, path, out, video_on_failure): (name, path) for name, path in pending}
+            done: set = set()
+            try:
+                for fut in as_completed(futures):
+                    name, path = futures[fut]
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        raise
+                    except Exception as err:  # a bug in the runner, not in the case: report, go on
+                        result = _crash_result(path, name, f"worker raised {type(err).__name__}: {err}")
+                    done.add(name)
+                    on_result(result)
+            except BrokenProcessPool:
+                # A worker died (e.g. a segfault in native code). Which case killed it is unknown:
+                # rerun the unfinished ones one at a time, so only the culprit is marked.
+                rest = [(n, p) for n, p in pending if n not in done]
+                if workers > 1:
+                    pending, workers = rest, 1
+                    continue
+                name, path = rest[0]
+                on_result(_crash_result(path, name, "the worker process died (crash in native code)"))
+                pending = rest[1:]
+                continue
+        pending = []
+
+
+def run_ray(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult,
+            address: Optional[str] = None, video_on_failure: bool = True) -> None:
+    """Run ``cases`` as Ray tasks, one CPU each; ``address`` names a cluster, else a local Ray is started.
+
+    The cluster's workers must see the same repository and ``out`` folder (a shared file system),
+    because cases are passed by path and artifacts are written by the workers.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise TlsimError("--backend ray needs Ray installed", "pip install -e '.[ray]' (or make install)") from None
+    from tlsim.suite.worker import run_case_file
+
+    started = False
+    if not ray.is_initialized():
+        kwargs = {"address": address} if address else {"num_cpus": max(1, workers), "include_dashboard": False}
+        ray.init(log_to_driver=False, configure_logging=False, **kwargs)
+        started = True
+    try:
+        task = ray.remote(num_cpus=1, max_retries=0)(run_case_file)
+        refs = {task.remote(path, out, video_on_failure): (name, path) for name, path in cases}
+        remaining = list(refs)
+        while remaining:
+            ready, remaining = ray.wait(remaining, num_returns=1)
+            for ref in ready:
+                name, path = refs[ref]
+                try:
+                    result = ray.get(ref)
+                except Exception as err:  # a worker crash or a runner bug: report, go on
+                    result = _crash_result(path, name, f"ray task failed: {type(err).__name__}: {str(err).splitlines()[0]}")
+                on_result(result)
+    finally:
+        if started:
+            ray.shutdown()

@@ -1,0 +1,122 @@
+"""Run a selection of cases, resume finished ones, compare with the baseline, write the reports."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from tlsim.fsutil import atomic_write_text
+from tlsim.suite import baseline as bl
+from tlsim.suite import report
+from tlsim.suite.case import Case, load_cases
+from tlsim.suite.select import compile_filter
+
+DEFAULT_CASES = Path(__file__).resolve().parents[2] / "tests" / "regression"
+
+
+@dataclass(frozen=True)
+class SuiteOptions:
+    """What ``python -m tlsim.suite`` was asked to do (see its ``--help``)."""
+
+    cases: str = str(DEFAULT_CASES)
+    filter: str = ""
+    workers: int = 2
+    backend: str = "local"
+    ray_address: Optional[str] = None
+    baseline: Optional[str] = None
+    out: str = "out/suite"
+    update_baseline: bool = False
+    fresh: bool = False
+    video_on_failure: bool = True
+    quiet: bool = False
+
+
+@dataclass
+class SuiteOutcome:
+    results: list
+    regressions: list
+    wall_s: float
+    ran: int
+    resumed: int
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.regressions else 0
+
+
+def result_path(out: Path, name: str) -> Path:
+    return out / "results" / f"{name}.json"
+
+
+def _previous(out: Path, case: Case) -> Optional[dict]:
+    """A finished result of this exact case file, if an earlier run left one (errors are redone)."""
+    path = result_path(out, case.name)
+    if not path.is_file():
+        return None
+    try:
+        r = json.loads(path.read_text())
+    except (json.JSONDecodeError, OSError):
+        return None
+    return r if r.get("digest") == case.digest and r.get("status") != "error" else None
+
+
+def run_suite(opts: SuiteOptions) -> SuiteOutcome:
+    """Run the suite; returns results (in case order), regression lines and counts."""
+    from tlsim.errors import TlsimError
+
+    t0 = time.perf_counter()
+    out = Path(opts.out)
+    out.mkdir(parents=True, exist_ok=True)
+    pred = compile_filter(opts.filter)
+    cases = [c for c in load_cases(opts.cases) if pred(c.spec)]
+    if not cases:
+        raise TlsimError(f"--filter {opts.filter!r} selects no case in {opts.cases}", "loosen the filter")
+    by_name = {c.name: c for c in cases}
+    results: dict[str, dict] = {}
+    todo = []
+    for c in cases:
+        prev = None if opts.fresh else _previous(out, c)
+        if prev is not None:
+            results[c.name] = prev
+        else:
+            todo.append((c.name, str(c.path)))
+    resumed = len(results)
+    say = (lambda *a: None) if opts.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    say(f"suite: {len(cases)} cases, {resumed} already done in {out}, running {len(todo)} on {opts.backend} with {opts.workers} workers")
+
+    def on_result(r: dict) -> None:
+        case = by_name.get(r["name"])
+        if case is not None:
+            r.setdefault("digest", case.digest)
+        atomic_write_text(result_path(out, r["name"]), json.dumps(r, indent=1, sort_keys=True))
+        results[r["name"]] = r
+        tail = f" ({'; '.join(r.get('reasons', []))[:160]})" if r["status"] != "pass" else ""
+        say(f"  [{len(results)}/{len(cases)}] {r['status']:<7} {r['name']}  {r.get('wall_s', 0):.1f}s{tail}")
+
+    if todo:
+        from tlsim.suite import backends
+
+        if opts.backend == "inline":
+            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure)
+        elif opts.backend == "ray":
+            backends.run_ray(todo, str(out.resolve()), opts.workers, on_result, opts.ray_address, opts.video_on_failure)
+        else:
+            backends.run_local(todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure)
+    ordered = [results[c.name] for c in cases if c.name in results]
+    base = bl.load_baseline(opts.baseline)
+    regs = bl.regressions(ordered, base)
+    wall = time.perf_counter() - t0
+    counts = {s: sum(r["status"] == s for r in ordered) for s in ("pass", "fail", "error", "skipped")}
+    meta = {"counts": ", ".join(f"{v} {k}" for k, v in counts.items()) + f" of {len(ordered)} cases",
+            "wall_s": wall, "backend": opts.backend, "baseline": opts.baseline}
+    report.write_junit(out / "junit.xml", ordered)
+    report.write_markdown(out / "report.md", ordered, regs, meta)
+    report.write_html(out / "report.html", out, ordered, regs, meta)
+    if opts.update_baseline and opts.baseline:
+        bl.write_baseline(opts.baseline, ordered, base)
+        say(f"suite: baseline {opts.baseline} updated with {len(ordered)} cases")
+    return SuiteOutcome(ordered, regs, wall, len(todo), resumed)
