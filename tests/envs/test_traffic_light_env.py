@@ -90,9 +90,55 @@ def test_reward_breakdown_and_episode_end():
 def test_bad_actions():
     env = make()
     env.reset(seed=0)
-    with pytest.raises(TlsimError, match="finite"):
-        env.step(np.array([np.nan], np.float32))
+    for bad in (np.array([np.nan], np.float32), np.array([np.inf], np.float32), np.array([1.0, 2.0], np.float32), "fast"):
+        with pytest.raises(TlsimError, match="finite"):
+            env.step(bad)
     env.close()
+    env = make(action={"type": "discrete"})
+    env.reset(seed=0)
+    with pytest.raises(TlsimError, match="Discrete"):
+        env.step(3)
+    env.close()
+
+
+def test_out_of_range_actions_are_clipped():
+    """Documented: a finite acceleration outside [-6, 3] m/s^2 is clipped, not refused."""
+    env = make()
+    env.reset(seed=0)
+    env.step(np.array([100.0], np.float32))
+    assert env.unwrapped.loop.records[-1].accel_mps2 == pytest.approx(3.0)
+    env.step(np.array([-100.0], np.float32))
+    assert env.unwrapped.loop.records[-1].accel_mps2 == pytest.approx(-6.0)
+    env.close()
+
+
+def test_observation_builder_and_last_observation():
+    """The env's observation is :func:`state_observation` of the planner observation it exposes."""
+    from tlsim.envs.traffic_light import state_observation
+
+    env = make()
+    obs, _ = env.reset(seed=2)
+    for _ in range(3):
+        planner = env.unwrapped.last_observation
+        rebuilt = state_observation(planner, planner.t_s - float(obs["time"][0]))
+        assert set(rebuilt) == set(obs)
+        for key in obs:
+            np.testing.assert_allclose(rebuilt[key], obs[key], atol=1e-4)
+        obs, *_ = env.step(np.array([0.5], np.float32))
+    env.close()
+
+
+def test_random_ego_departure_is_seeded():
+    config = {"ego": "random", "ego_depart_s": [0.0, 100.0], "time_limit_s": 5.0}
+    departures = []
+    for seed in (4, 4, 5):
+        env = make(**config)
+        env.reset(seed=seed)
+        departures.append(env.unwrapped.last_observation.t_s)
+        env.close()
+    assert departures[0] == departures[1] != departures[2]
+    with pytest.raises(ConfigError, match="ego_depart_s"):
+        make(ego_depart_s=[50.0, 10.0])
 
 
 def test_reset_recovers_after_a_sumo_error():
@@ -125,4 +171,17 @@ def test_ppo_smoke():
     obs, _ = env.reset(seed=3)
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(action)
+    env.close()
+
+
+def test_vitlr_perception_contract():
+    """vitlr: check_env passes once models/vitlr3 is deployed; until then reset names the missing model."""
+    from tlsim.recognition.factory import MODELS_DIR
+
+    env = make(perception="vitlr", observation={"type": "camera"}, perception_backend="onnx", time_limit_s=2.0)
+    if (MODELS_DIR / "vitlr3" / "weights.pt").is_file():
+        check_env(env.unwrapped, skip_render_check=True)
+    else:
+        with pytest.raises(TlsimError, match="vitlr3"):
+            env.reset(seed=0)
     env.close()

@@ -11,38 +11,91 @@ rendered only for ``camera`` observations, ``vitlr`` or ``render_mode="rgb_array
 Scoring is the same judge as ``python -m tlsim.run``.
 
 ## Action space
-``continuous`` (default): ``Box([-6], [3])`` longitudinal acceleration [m/s^2].
+``continuous`` (default): ``Box([-6], [3])`` longitudinal acceleration [m/s^2]. A finite value
+outside the box is clipped to [-6, 3] (documented, not an error: a Gaussian policy's samples
+overshoot); NaN, infinite, or anything but one number raises :class:`~tlsim.errors.TlsimError`.
+The ego never reverses: a deceleration that would stop it within the step is cut to stop it exactly.
 ``discrete``: ``Discrete(3)`` meta-actions brake / hold / accelerate, mapped to
-``config["action"]["accelerations"]`` [m/s^2]. NaN or infinite actions raise an error.
+``config["action"]["accelerations"]`` [m/s^2]; an integer outside ``[0, n)`` raises ``TlsimError``.
 
 ## Observation space
-``state``: a ``Dict`` of float32 arrays of shape (1,) unless noted:
-``speed`` [m/s], ``acceleration`` [m/s^2], ``stop_distance`` [m] to the next signalized stop line
-(1000 when none ahead), ``signal`` (6,) one-hot over RED, YELLOW, RED_YELLOW, GREEN, OFF, UNKNOWN
-(the perceived ego-lane state), ``signal_confidence`` [0, 1], ``signal_age`` [s] (clipped at 100),
-``leader_gap`` [m] (1000 when none), ``leader_speed`` [m/s], ``speed_limit`` [m/s], ``time`` [s] since
-the episode began. ``camera`` adds ``image``: uint8 (384, 640, 3) RGB.
+``state``: a ``Dict`` of float32 arrays of shape (1,) unless noted, each clipped to its box:
+
+| key | unit | box | meaning |
+| --- | --- | --- | --- |
+| ``speed`` | m/s | [0, 40] | ego speed |
+| ``acceleration`` | m/s^2 | [-10, 10] | the acceleration applied last step |
+| ``stop_distance`` | m | [-50, 1000] | front bumper to the next signalized stop line on the route, from localization (1000: none ahead) |
+| ``signal`` (6,) | - | {0, 1} | one-hot perceived ego-lane state: RED, YELLOW, RED_YELLOW, GREEN, OFF, UNKNOWN |
+| ``signal_confidence`` | - | [0, 1] | perception's confidence (0 for UNKNOWN) |
+| ``signal_age`` | s | [0, 100] | since the state was last confirmed (100: never) |
+| ``leader_gap`` | m | [0, 1000] | bumper gap to the vehicle ahead within 150 m (1000: none) |
+| ``leader_speed`` | m/s | [0, 40] | its speed (0: none) |
+| ``speed_limit`` | m/s | [0, 40] | of the current lane |
+| ``time`` | s | [0, 1e5] | since the episode began |
+
+``camera`` adds ``image``: uint8 (384, 640, 3) RGB, the ego camera (640x384, 40 deg FOV).
+:func:`state_observation` builds the dict from a :class:`~tlsim.planning.Observation`; agents
+that run a policy trained here inside ``tlsim.run`` use it too. ``env.unwrapped.last_observation``
+is the planner observation behind the latest one, so a ``tlsim.planning`` agent can drive the env.
 
 ## Rewards
 Per step, with the weights in ``config["reward"]``: ``progress`` x metres driven along the route,
 ``-comfort`` x |change of acceleration| [m/s^2], and for each judge event this step
 ``-red_violation``, ``-amber_violation``, ``-collision``, ``-false_stop``, ``-hard_brake`` and
-``+stopped_correctly``. The per-term breakdown is ``info["rewards"]`` (highway-env's convention);
-the judge's events are ``info["events"]`` and its running summary ``info["judge"]``.
+``+stopped_correctly``. The per-term breakdown is ``info["rewards"]`` (highway-env's convention;
+the reward is its sum); the judge's events are ``info["events"]``, its running summary
+``info["judge"]`` (score, counts, route completion), and ``info["true_state"]``/``info["t_s"]``
+the true ego-lane state and simulation time. ``reset`` returns ``info`` with ``seed`` (the
+episode seed used) and ``route`` (SUMO edges).
 
 ## Episode end
-Terminates at the route's end, on a collision, and on a red-light violation when
-``terminate_on_red``. Truncates at ``time_limit_s`` seconds.
+Terminates when the ego reaches its route's end, on a collision, and on a red-light violation
+when ``terminate_on_red``. Truncates ``time_limit_s`` seconds after the ego departs. A SUMO
+failure during ``step`` raises :class:`~tlsim.errors.TrafficError` and closes the simulation;
+``reset()`` starts a fresh one.
 
 ## Arguments
 ``gymnasium.make("tlsim/TrafficLight-v0", config={...}, render_mode="rgb_array")``; ``config``
-overrides :meth:`TrafficLightEnv.default_config` (unknown keys are an error). ``render()`` returns
-the ``tlsim.run`` overlay frame (camera with detections, map crosses and circles, selected vs true
-state, and the top-down panel). One SUMO simulation per process: vectorise with
-``gymnasium.vector.AsyncVectorEnv``.
+overrides :meth:`TrafficLightEnv.default_config` key by key (nested dicts merge; unknown keys are
+a :class:`~tlsim.errors.ConfigError` naming the key):
+
+| key | default | meaning |
+| --- | --- | --- |
+| ``scene`` | ``"cross4"`` | scene name, folder, ``scene.yaml``, ``.sumocfg`` or ``.net.xml`` (as ``tlsim.run --scene``) |
+| ``seed`` | ``None`` | episode seed when ``reset(seed=None)``; ``None`` draws one from the env's RNG |
+| ``conditions`` | ``None`` | conditions preset or YAML file (rendering, and localization noise in every mode); ``None``: the scene's |
+| ``ego`` | ``"scene"`` | ``"scene"``: the scene's ego route; ``"random"``: a seeded signalized approach 220 m long |
+| ``ego_depart_s`` | ``10.0`` | random ego's departure [s]: a time, or ``[lo, hi]`` drawn with the episode seed |
+| ``traffic_density`` | ``1.0`` | SUMO ``--scale`` of the scene's traffic |
+| ``observation.type`` | ``"state"`` | ``"state"`` or ``"camera"`` |
+| ``action.type`` | ``"continuous"`` | ``"continuous"`` or ``"discrete"`` |
+| ``action.accelerations`` | ``[-4, 0, 2]`` | discrete meta-actions [m/s^2] |
+| ``perception`` | ``"noisy-oracle"`` | ``"oracle"``, ``"noisy-oracle"`` or ``"vitlr"`` |
+| ``perception_backend`` | ``"rknn"`` | ViTLR runtime (``rknn``, ``onnx``, ``torch``), ``vitlr`` only |
+| ``noise_params`` | ``None`` | noisy-oracle parameter JSON; ``None``: the shipped fit |
+| ``reward.progress`` | ``0.05`` | per metre along the route [1/m] |
+| ``reward.comfort`` | ``0.02`` | per m/s^2 of acceleration change |
+| ``reward.red_violation`` | ``10.0`` | per red-light violation |
+| ``reward.amber_violation`` | ``3.0`` | per amber violation |
+| ``reward.collision`` | ``10.0`` | per collision |
+| ``reward.false_stop`` | ``1.0`` | per false stop |
+| ``reward.hard_brake`` | ``0.5`` | per hard-braking event (< -4 m/s^2) |
+| ``reward.stopped_correctly`` | ``1.0`` | per correct stop (bonus) |
+| ``time_limit_s`` | ``60.0`` | episode length after the ego departs [s] |
+| ``terminate_on_red`` | ``False`` | end the episode at a red-light violation |
+| ``renderer`` | ``"auto"`` | ``"auto"``, ``"egl"`` or ``"tiny"`` (when frames are rendered) |
+
+``render()`` returns the ``tlsim.run`` overlay frame (camera with detections, map crosses and
+circles, selected vs true state, and the top-down panel). One SUMO simulation per process:
+vectorise with ``gymnasium.vector.AsyncVectorEnv`` (or SB3's ``SubprocVecEnv``).
+Determinism: the episode seed drives SUMO, the ego route, the noisy oracle and localization;
+the same seed gives the same observations and rewards.
 
 ## Version history
-* v0: first release.
+* v0: first release. Revised before any tagged release (same id): ``ego_depart_s``; the noisy
+  oracle's draws follow the episode seed (they repeated one stream every episode);
+  ``last_observation`` and :func:`state_observation`.
 """
 
 from __future__ import annotations
@@ -103,6 +156,10 @@ class TrafficLightEnv(gym.Env):
             raise ConfigError(f"action.type {c['action']['type']!r} is unknown", "use 'continuous' or 'discrete'")
         if c["perception"] not in ("oracle", "noisy-oracle", "vitlr"):
             raise ConfigError(f"perception {c['perception']!r} is unknown", "use 'oracle', 'noisy-oracle' or 'vitlr'")
+        d = c["ego_depart_s"]
+        if not (isinstance(d, (int, float)) and d >= 0) and not (isinstance(d, (list, tuple)) and len(d) == 2
+                                                                and 0 <= float(d[0]) <= float(d[1])):
+            raise ConfigError(f"ego_depart_s {d!r} is not a time or a [lo, hi] range", "pass seconds >= 0, e.g. 10.0 or [0.0, 100.0]")
         if not c["time_limit_s"] > 0:
             raise ConfigError("time_limit_s must be > 0", "set a positive time limit")
         obs = {
@@ -127,6 +184,7 @@ class TrafficLightEnv(gym.Env):
         self._scene = self._hdmap = None
         self.loop = None
         self._last_record = None
+        self._obs = None
 
     @staticmethod
     def default_config() -> dict:
@@ -136,6 +194,7 @@ class TrafficLightEnv(gym.Env):
             "seed": None,
             "conditions": None,
             "ego": "scene",
+            "ego_depart_s": 10.0,
             "traffic_density": 1.0,
             "observation": {"type": "state"},
             "action": {"type": "continuous", "accelerations": [-4.0, 0.0, 2.0]},
@@ -165,10 +224,14 @@ class TrafficLightEnv(gym.Env):
             scene = replace(scene, spec=replace(scene.spec, traffic=replace(scene.spec.traffic, scale=float(c["traffic_density"]))))
             self._scene, self._hdmap = scene, HDMap.from_scene(scene)
         ep_seed = seed if seed is not None else (c["seed"] if c["seed"] is not None else int(self.np_random.integers(2**31 - 1)))
-        ego = None if c["ego"] == "scene" else auto_ego_route(self._hdmap, ep_seed, approach_m=220.0, depart_s=10.0)
         if c["ego"] not in ("scene", "random"):
             raise ConfigError(f"ego {c['ego']!r} is unknown", "use 'scene' or 'random'")
+        ego = None if c["ego"] == "scene" else auto_ego_route(self._hdmap, ep_seed, approach_m=220.0,
+                                                              depart_s=self._depart_s(ep_seed))
         recognizer, signal_model = self._perception()
+        if signal_model is not None:
+            # The error model's draws follow the episode seed: one seed drives all the noise.
+            signal_model.reset(np.random.default_rng([ep_seed, 104723]))
         render = c["observation"]["type"] == "camera" or recognizer is not None or self.render_mode == "rgb_array"
         if self.loop is not None:
             self.loop.close()
@@ -216,6 +279,15 @@ class TrafficLightEnv(gym.Env):
                 "true_state": None if rec.true_state is None else rec.true_state.name, "t_s": rec.t_s}
         return self._observation(self._obs), reward, terminated, truncated, info
 
+    @property
+    def last_observation(self):
+        """The planner :class:`~tlsim.planning.Observation` behind the latest observation (``None`` before reset).
+
+        Lets a ``tlsim.planning`` agent (``agent.act(env.unwrapped.last_observation)``) drive the env
+        on exactly the perception the env's own observation came from.
+        """
+        return self._obs if self.loop is not None else None
+
     def render(self):
         if self.render_mode != "rgb_array":
             return None
@@ -252,33 +324,70 @@ class TrafficLightEnv(gym.Env):
 
         return make_recognizer("vitlr3", c["perception_backend"]), None
 
+    def _depart_s(self, ep_seed: int) -> float:
+        """The random ego's departure time [s]: fixed, or drawn from ``[lo, hi]`` with the episode seed.
+
+        A drawn departure puts the ego at the line in every phase of the signal cycle (red, yellow,
+        green, with or without a queue); a fixed one meets the same phase each episode.
+        """
+        d = self.config["ego_depart_s"]
+        if isinstance(d, (int, float)):
+            return float(d)
+        lo, hi = (float(x) for x in d)
+        # Its own stream: the route draw keeps using the plain seed, as in earlier versions.
+        return float(np.random.default_rng([ep_seed, 7919]).uniform(lo, hi))
+
     def _accel(self, action) -> float:
         if self.config["action"]["type"] == "discrete":
-            if not self.action_space.contains(int(np.asarray(action).reshape(-1)[0])):
+            try:
+                k = int(np.asarray(action).reshape(-1)[0])
+            except (TypeError, ValueError, IndexError):
+                k = -1
+            if not self.action_space.contains(k):
                 raise TlsimError(f"action {action!r} is not in {self.action_space}", "pass an integer meta-action")
-            return float(self.config["action"]["accelerations"][int(np.asarray(action).reshape(-1)[0])])
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+            return float(self.config["action"]["accelerations"][k])
+        try:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            a = np.array([np.nan, np.nan])  # not numeric: reported below like any other bad action
         if a.shape != (1,) or not np.isfinite(a[0]):
             raise TlsimError(f"action {action!r} is not one finite acceleration", "pass a finite float in [-6, 3] m/s^2")
         return float(np.clip(a[0], -6.0, 3.0))
 
     def _observation(self, o) -> dict:
-        one_hot = np.zeros(len(SignalState), np.float32)
-        one_hot[int(o.signal_state)] = 1.0
-
-        def box(v, lo, hi):
-            return np.array([np.clip(v, lo, hi)], np.float32)
-
-        out = {
-            "speed": box(o.speed_mps, 0, 40), "acceleration": box(o.accel_mps2, -10, 10),
-            "stop_distance": box(NONE_DISTANCE_M if o.stop_distance_m is None else o.stop_distance_m, -50, NONE_DISTANCE_M),
-            "signal": one_hot, "signal_confidence": box(o.signal_confidence, 0, 1),
-            "signal_age": box(100.0 if not math.isfinite(o.signal_age_s) else o.signal_age_s, 0, 100),
-            "leader_gap": box(NONE_DISTANCE_M if o.leader_gap_m is None else o.leader_gap_m, 0, NONE_DISTANCE_M),
-            "leader_speed": box(0.0 if o.leader_speed_mps is None else o.leader_speed_mps, 0, 40),
-            "speed_limit": box(o.speed_limit_mps, 0, 40), "time": box(max(o.t_s - self._t0, 0.0), 0, 1e5),
-        }
+        image = None
         if self.config["observation"]["type"] == "camera":
             frame = self.loop.last_frame
-            out["image"] = frame.image if frame is not None else np.zeros((384, 640, 3), np.uint8)
-        return out
+            image = frame.image if frame is not None else np.zeros((384, 640, 3), np.uint8)
+        return state_observation(o, self._t0, image)
+
+
+def state_observation(o, t0_s: float, image: Optional[np.ndarray] = None) -> dict:
+    """The env's observation dict from a planner :class:`~tlsim.planning.Observation`.
+
+    This is the one builder: the env uses it, and so does any agent that runs a policy trained on
+    the env inside ``tlsim.run`` (``agents/ppo.py``), so both see the same numbers.
+
+    Args:
+        o: the planner observation.
+        t0_s: simulation time [s] the episode began (``time`` is ``o.t_s - t0_s``).
+        image: the RGB frame for ``camera`` observations (added as ``image`` when given).
+    """
+    one_hot = np.zeros(len(SignalState), np.float32)
+    one_hot[int(o.signal_state)] = 1.0
+
+    def box(v, lo, hi):
+        return np.array([np.clip(v, lo, hi)], np.float32)
+
+    out = {
+        "speed": box(o.speed_mps, 0, 40), "acceleration": box(o.accel_mps2, -10, 10),
+        "stop_distance": box(NONE_DISTANCE_M if o.stop_distance_m is None else o.stop_distance_m, -50, NONE_DISTANCE_M),
+        "signal": one_hot, "signal_confidence": box(o.signal_confidence, 0, 1),
+        "signal_age": box(100.0 if not math.isfinite(o.signal_age_s) else o.signal_age_s, 0, 100),
+        "leader_gap": box(NONE_DISTANCE_M if o.leader_gap_m is None else o.leader_gap_m, 0, NONE_DISTANCE_M),
+        "leader_speed": box(0.0 if o.leader_speed_mps is None else o.leader_speed_mps, 0, 40),
+        "speed_limit": box(o.speed_limit_mps, 0, 40), "time": box(max(o.t_s - t0_s, 0.0), 0, 1e5),
+    }
+    if image is not None:
+        out["image"] = image
+    return out
