@@ -186,12 +186,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         from tlsim.fsutil import atomic_write_text
         from tlsim.perception.model import load_model_dir
-        from tlsim.perception.runtime import onnx_dir
+        from tlsim.perception.runtime import ensure_onnx
 
         torch.set_num_threads(args.threads)
         model, meta = load_model_dir(args.model)
-        folder = onnx_dir(args.model)
-        export_onnx(model, folder)
+        folder = ensure_onnx(model, args.model)
         check = check_onnx(model, folder)
         bad = set(check["ops"]["backbone"]) | set(check["ops"]["head"])
         if bad - ALLOWED_OPS:
