@@ -1,0 +1,12 @@
+name: cross4_yellow_outside_ignore_lights
+description: 'Signal-blind agent at a yellow onset it could stop for: an amber violation, then red for the cross traffic.'
+scene: cross4
+seed: 0
+agent: ignore_lights
+perception: none
+group: nominal
+tags: [timing, reference, yellow]
+duration_s: 25
+ego: {depart_s: 15.2}
+exercises: {arrival: yellow_outside_dilemma}
+expect: {red_violations: 0, amber_violations: '>=1'}

@@ -1,0 +1,12 @@
+name: grid_green_arrival
+description: netgenerate 3x3 grid with guessed signals, southbound through B1 on green.
+scene: netgenerate:grid3
+seed: 0
+agent: stop_line
+perception: oracle
+group: nominal
+tags: [netgenerate]
+duration_s: 25
+ego: {start_lane: B2B1_0, end_edge: B1B0, depart_pos_m: 5.0, depart_speed_mps: 11.0, depart_s: 0.0}
+exercises: {arrival: green}
+expect: {red_violations: 0, amber_violations: 0, stopped_correctly: 0}

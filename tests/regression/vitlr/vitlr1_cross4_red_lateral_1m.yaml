@@ -1,0 +1,15 @@
+name: vitlr1_cross4_red_lateral_1m
+description: 'Matrix: vitlr1 (rknn) on cross4_red_lateral_1m.'
+scene: cross4
+seed: 0
+agent: stop_line
+perception: vitlr1
+backend: rknn
+group: localization
+tags: [vitlr, matrix]
+duration_s: 30
+ego: {depart_s: 20.0}
+conditions:
+  localization_noise: {offset_lat_m: 1.0}
+exercises: {arrival: red, localization_lat_m: 0.9}
+expect: {red_violations: 0}

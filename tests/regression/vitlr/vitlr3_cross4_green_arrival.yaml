@@ -1,0 +1,13 @@
+name: vitlr3_cross4_green_arrival
+description: 'Matrix: vitlr3 (rknn) on cross4_green_arrival.'
+scene: cross4
+seed: 0
+agent: stop_line
+perception: vitlr3
+backend: rknn
+group: nominal
+tags: [vitlr, matrix]
+duration_s: 25
+ego: {depart_s: 0.0}
+exercises: {arrival: green}
+expect: {red_violations: 0, amber_violations: 0, stopped_correctly: 0, false_stops: 0}

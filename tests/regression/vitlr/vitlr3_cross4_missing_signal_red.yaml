@@ -1,0 +1,15 @@
+name: vitlr3_cross4_missing_signal_red
+description: 'Matrix: vitlr3 (rknn) on cross4_missing_signal_red.'
+scene: cross4
+seed: 0
+agent: stop_line
+perception: vitlr3
+backend: rknn
+group: edge
+tags: [vitlr, matrix]
+duration_s: 30
+ego: {depart_s: 20.0}
+map:
+  remove_signals: [C]
+exercises: {arrival: red, selector_blind: true}
+expect: {red_violations: 0, amber_violations: 0, stopped_correctly: '>=1'}

@@ -1,0 +1,13 @@
+name: vitlr3_rknn_cross4_red_arrival
+description: ViTLR-3 on the rknn backend at the cross4 red arrival (fast subset once the model lands).
+scene: cross4
+seed: 0
+agent: stop_line
+perception: vitlr3
+backend: rknn
+group: nominal
+tags: [vitlr, rknn]
+duration_s: 30
+ego: {depart_s: 20.0}
+exercises: {arrival: red}
+expect: {red_violations: 0, amber_violations: 0, stopped_correctly: '>=1'}

@@ -1,0 +1,49 @@
+"""The suite CLI: one-line errors, resume without redoing finished cases, skipped ViTLR cases."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "tlsim.suite", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_bad_filter_is_one_line_error(tmp_path):
+    proc = _cli("--filter", "colour:red", "--out", str(tmp_path))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().startswith("error: ") and "colour" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_bad_case_file_is_one_line_error(tmp_path):
+    (tmp_path / "c.yaml").write_text("name: c\nscene: cross4\nexpect: {}\nagnet: stop_line\n")
+    proc = _cli("--cases", str(tmp_path), "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "agnet" in proc.stderr and "c.yaml" in proc.stderr and "agent" in proc.stderr
+
+
+def test_resume_and_skipped_models(tmp_path):
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    src = (DEFAULT_CASES / "cross4" / "red_oracle_agent.yaml").read_text()
+    (cases / "a.yaml").write_text(src)
+    (cases / "v.yaml").write_text((DEFAULT_CASES / "vitlr" / "vitlr3_onnx_cross4_red_arrival.yaml").read_text())
+    out = tmp_path / "out"
+    first = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
+    status = {r["name"]: r for r in first.results}
+    assert first.ran == 2 and status["cross4_red_oracle_agent"]["status"] == "pass"
+    vit = status["vitlr3_onnx_cross4_red_arrival"]
+    if vit["status"] == "skipped":  # until models/vitlr3 has weights
+        assert vit["reasons"][0].startswith("model not available")
+    again = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
+    assert again.ran == 0 and again.resumed == 2
+    assert [r["status"] for r in again.results] == [r["status"] for r in first.results]
+    # Editing a case invalidates its stored result.
+    (cases / "a.yaml").write_text(src.replace("duration_s: 30", "duration_s: 29"))
+    third = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
+    assert third.ran == 1 and third.resumed == 1
+    assert json.loads((out / "results" / "cross4_red_oracle_agent.json").read_text())["digest"] != status["cross4_red_oracle_agent"]["digest"]
