@@ -1,7 +1,8 @@
 # Two commands do all the set-up: `make demo` and `make test`. Both create .venv if it is
 # missing and install the project with its dev extras, then rknn-toolkit2 with --no-deps
 # (its declared pins would pull old CUDA torch builds; the pins it really needs are in
-# pyproject.toml). The stamp file makes a second run install nothing.
+# pyproject.toml). The stamp file makes a second run install nothing. The Ray extra (the suite's
+# --backend ray) comes with the dev set-up.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -15,9 +16,9 @@ $(BIN)/python:
 
 $(STAMP): pyproject.toml Makefile | $(BIN)/python
 	$(BIN)/pip install --quiet --upgrade "pip>=24"
-	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet -e '.[dev,ray]'
 	$(BIN)/pip install --quiet --no-deps $(RKNN)
-	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime"
+	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime, ray"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -28,7 +29,10 @@ demo: install
 test: install
 	$(BIN)/python -m pytest -q -m "not slow"
 
+# The whole regression suite (every case, against the committed baseline; report in out/suite),
+# then the slow tests. An interrupted suite resumes: run `make suite` again.
 suite: install
+	$(BIN)/python -m tlsim.suite --baseline tests/regression/baseline.json --out out/suite --workers 2
 	$(BIN)/python -m pytest -q -m slow
 
 bench: install
