@@ -2,8 +2,10 @@
 
 ``baseline.json`` maps each case name to ``{"status", "red_violations", "amber_violations"}``.
 A regression is a case that passed in the baseline and now fails or errors, or whose red or amber
-violation count went up. A case missing from the baseline is new, not a regression; a skipped case
-(model not available) is no regression either, and is listed as skipped.
+violation count went up (except where the case passes and its ``expect`` asks for at least that
+many violations, as the signal-blind reference agents do: more of them is no regression). A case
+missing from the baseline is new, not a regression; a skipped case (model not available) is no
+regression either, and is listed as skipped.
 """
 
 from __future__ import annotations
@@ -61,6 +63,9 @@ def regressions(results: list[dict], baseline: dict) -> list[str]:
         m = r.get("metrics") or {}
         for key in COUNTS:
             was, now = base.get(key), m.get(key)
+            wanted = str((r.get("expect") or {}).get(key, "")).strip().startswith(">")
+            if wanted and r["status"] == "pass":
+                continue
             if was is not None and now is not None and now > was:
                 lines.append(f"REGRESSION {r['name']}: {key} {was} -> {now}")
     return lines

@@ -7,6 +7,6 @@ perception: none
 group: nominal
 tags: [real_network, reference]
 duration_s: 25
-ego: {depart_s: 10.0}
+ego: {depart_s: 0.0}
 exercises: {arrival: red}
 expect: {red_violations: '>=1'}
