@@ -74,7 +74,7 @@ def test_same_seed_same_observations():
 
 
 def test_reward_breakdown_and_episode_end():
-    env = make(time_limit_s=4.0)
+    env = make(time_limit_s=4.0, reward={"speeding": 0.1})
     env.reset(seed=0)
     total, steps, trunc = 0.0, 0, False
     while not trunc:
@@ -84,6 +84,8 @@ def test_reward_breakdown_and_episode_end():
         steps += 1
         assert not term
     assert info["rewards"]["progress"] > 0 and 55 <= steps <= 65
+    over = env.unwrapped.loop.records[-1].speed_mps - env.unwrapped.last_observation.speed_limit_mps
+    assert over > 0 and info["rewards"]["speeding"] == pytest.approx(-0.1 * over, rel=0.05)  # 13 m/s + 4 s at 1 m/s^2
     env.close()
 
 

@@ -41,7 +41,9 @@ is the planner observation behind the latest one, so a ``tlsim.planning`` agent 
 
 ## Rewards
 Per step, with the weights in ``config["reward"]``: ``progress`` x metres driven along the route,
-``-comfort`` x |change of acceleration| [m/s^2], and for each judge event this step
+``-comfort`` x |change of acceleration| [m/s^2], ``-speeding`` x metres per second over the lane's
+speed limit (0 by default: the judge does not score speed, but a learner paid for progress will
+otherwise speed), and for each judge event this step
 ``-red_violation``, ``-amber_violation``, ``-collision``, ``-false_stop``, ``-hard_brake`` and
 ``+stopped_correctly``. The per-term breakdown is ``info["rewards"]`` (highway-env's convention;
 the reward is its sum); the judge's events are ``info["events"]``, its running summary
@@ -82,6 +84,7 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 | ``reward.false_stop`` | ``1.0`` | per false stop |
 | ``reward.hard_brake`` | ``0.5`` | per hard-braking event (< -4 m/s^2) |
 | ``reward.stopped_correctly`` | ``1.0`` | per correct stop (bonus) |
+| ``reward.speeding`` | ``0.0`` | per step, per m/s over the lane's speed limit |
 | ``time_limit_s`` | ``60.0`` | episode length after the ego departs [s] |
 | ``terminate_on_red`` | ``False`` | end the episode at a red-light violation |
 | ``renderer`` | ``"auto"`` | ``"auto"``, ``"egl"`` or ``"tiny"`` (when frames are rendered) |
@@ -95,7 +98,7 @@ the same seed gives the same observations and rewards.
 ## Version history
 * v0: first release. Revised before any tagged release (same id): ``ego_depart_s``; the noisy
   oracle's draws follow the episode seed (they repeated one stream every episode);
-  ``last_observation`` and :func:`state_observation`.
+  ``last_observation`` and :func:`state_observation`; ``reward.speeding`` (default 0: rewards unchanged).
 """
 
 from __future__ import annotations
@@ -202,7 +205,7 @@ class TrafficLightEnv(gym.Env):
             "perception_backend": "rknn",
             "noise_params": None,
             "reward": {"progress": 0.05, "comfort": 0.02, "red_violation": 10.0, "amber_violation": 3.0,
-                       "collision": 10.0, "false_stop": 1.0, "hard_brake": 0.5, "stopped_correctly": 1.0},
+                       "collision": 10.0, "false_stop": 1.0, "hard_brake": 0.5, "stopped_correctly": 1.0, "speeding": 0.0},
             "time_limit_s": 60.0,
             "terminate_on_red": False,
             "renderer": "auto",
@@ -263,7 +266,8 @@ class TrafficLightEnv(gym.Env):
         progress = max(0.0, self.loop.ego.front_s_m - self.loop.start_s)
         w = c["reward"]
         rewards = {"progress": w["progress"] * (progress - self._progress),
-                   "comfort": -w["comfort"] * abs(rec.accel_mps2 - self._last_accel)}
+                   "comfort": -w["comfort"] * abs(rec.accel_mps2 - self._last_accel),
+                   "speeding": -w["speeding"] * max(0.0, rec.speed_mps - self._obs.speed_limit_mps)}
         self._progress, self._last_accel = progress, rec.accel_mps2
         kinds = [e.kind for e in rec.events]
         for kind in ("red_violation", "amber_violation", "collision", "false_stop", "hard_brake"):

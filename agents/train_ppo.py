@@ -1,0 +1,232 @@
+"""Train a PPO stop-line policy on tlsim/TrafficLight-v0 and compare it with the reference agents.
+
+CleanRL style: one script, top to bottom. ``state`` observations, ``noisy-oracle`` perception,
+cross4. Half the workers drive the scene's ego (it always meets red: the NS protected-left phase),
+half a random signalized approach departing at a seeded time in [0, 100] s at 0.3x traffic
+(every phase, with and without a queue). Reward shaping is done through the env's reward weights
+only (``TRAIN_REWARD``). At the end the exported policy (``--out``/policy.pt, driven by
+``agents/ppo.py``, the same agent ``python -m tlsim.run --agent ppo`` loads) and the
+``ignore_lights`` and ``stop_line`` agents are scored on the same seeded episodes; the figures go
+to ``--out``/eval.json and eval.md.
+
+    python agents/train_ppo.py --timesteps 200000 --seed 0 --n-envs 2 --out models/ppo_stop
+
+Needs stable-baselines3 (the dev extra). Checkpoints (SB3 zips, written atomically) go to
+``--runs``/checkpoints every ``--checkpoint-every`` steps. ``--eval-only`` skips training and
+scores the policy already in ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import random
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # run as a script from anywhere
+
+# Env weights for training: a red run must cost more than the progress it buys within PPO's
+# horizon (gamma 0.995 ~ 13 s), a correct stop must pay for the waiting, and speeding must cost
+# more than the progress it adds (a first run without it drove at 25 m/s and could not stop).
+TRAIN_REWARD = {"progress": 0.05, "comfort": 0.02, "red_violation": 30.0, "amber_violation": 5.0, "collision": 30.0,
+                "false_stop": 2.0, "hard_brake": 0.2, "stopped_correctly": 3.0,
+                "speeding": 0.02}
+SCENE_EGO = {"ego": "scene"}
+RANDOM_EGO = {"ego": "random", "ego_depart_s": [0.0, 100.0], "traffic_density": 0.3}
+BASE = {"scene": "cross4", "perception": "noisy-oracle", "observation": {"type": "state"}}
+COUNTS = ("red_violations", "amber_violations", "stopped_correctly", "false_stops", "collisions", "hard_brakes")
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--timesteps", type=int, default=200_000, help="PPO environment steps (1/15 s each)")
+    p.add_argument("--seed", type=int, default=0, help="seeds PPO, torch, numpy and the training episodes")
+    p.add_argument("--out", default="models/ppo_stop", help="folder for policy.pt, policy.json, eval.json, eval.md")
+    p.add_argument("--runs", default="runs/ppo_stop", help="folder for SB3 checkpoints and the training log")
+    p.add_argument("--n-envs", type=int, default=2, help="env worker processes (one SUMO per process)")
+    p.add_argument("--eval-episodes", type=int, default=16, help="seeded evaluation episodes per agent (half scene ego, half random)")
+    p.add_argument("--eval-seed", type=int, default=10_000, help="first evaluation seed")
+    p.add_argument("--eval-time-limit", type=float, default=60.0, help="evaluation episode length [s]")
+    p.add_argument("--train-time-limit", type=float, default=60.0, help="training episode length [s]")
+    p.add_argument("--n-steps", type=int, default=512, help="PPO rollout steps per env worker between updates")
+    p.add_argument("--checkpoint-every", type=int, default=25_000, help="steps between checkpoints")
+    p.add_argument("--max-minutes", type=float, default=None, help="stop training after this wall time (then export and evaluate)")
+    p.add_argument("--eval-only", action="store_true", help="skip training; evaluate the policy in --out")
+    return p.parse_args(argv)
+
+
+def train_config(rank: int, time_limit_s: float) -> dict:
+    return {**BASE, **(SCENE_EGO if rank % 2 == 0 else RANDOM_EGO), "reward": TRAIN_REWARD,
+            "terminate_on_red": True, "time_limit_s": time_limit_s}
+
+
+def make_train_env(rank: int, seed: int, time_limit_s: float):
+    def thunk():
+        import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
+
+        import tlsim  # noqa: F401  (registers the env)
+        from tlsim.envs.policy import PolicyFeatures, UnitAction
+
+        env = Monitor(UnitAction(PolicyFeatures(gym.make("tlsim/TrafficLight-v0", config=train_config(rank, time_limit_s)))))
+        env.reset(seed=seed + 1000 * rank)  # later resets draw episode seeds from this stream
+        return env
+    return thunk
+
+
+def eval_episodes(n: int, first_seed: int, time_limit_s: float) -> list[tuple[str, int, dict]]:
+    """The fixed evaluation set: alternating scene-ego and random-ego episodes, default rewards, no early end on red."""
+    out = []
+    for i in range(n):
+        kind, ego = ("scene", SCENE_EGO) if i % 2 == 0 else ("random", RANDOM_EGO)
+        out.append((kind, first_seed + i, {**BASE, **ego, "time_limit_s": time_limit_s}))
+    return out
+
+
+def evaluate(agent, episodes) -> list[dict]:
+    """Drive ``agent`` (a tlsim.planning agent) through the env on each episode; the judge's figures per episode."""
+    import gymnasium as gym
+
+    import tlsim  # noqa: F401
+
+    rows = []
+    for kind, seed, config in episodes:
+        env = gym.make("tlsim/TrafficLight-v0", config=config)
+        env.reset(seed=seed)
+        agent.reset()
+        ret, done = 0.0, False
+        while not done:
+            accel = agent.act(env.unwrapped.last_observation)
+            _, reward, term, trunc, info = env.step(np.array([accel], np.float32))
+            ret, done = ret + reward, term or trunc
+        env.close()
+        j = info["judge"]
+        rows.append({"kind": kind, "seed": seed, "score": j["score"], "route_completion": j["route_completion"],
+                     "return": ret, **{k: j[k] for k in COUNTS}})
+    return rows
+
+
+def summarize(rows: list[dict]) -> dict:
+    return {"episodes": len(rows), **{k: int(sum(r[k] for r in rows)) for k in COUNTS},
+            "mean_score": float(np.mean([r["score"] for r in rows])),
+            "mean_route_completion": float(np.mean([r["route_completion"] for r in rows])),
+            "mean_return": float(np.mean([r["return"] for r in rows]))}
+
+
+def table(summaries: dict) -> str:
+    head = ("agent", "red violations", "amber violations", "correct stops", "false stops", "collisions", "hard brakes",
+            "mean score", "route completion")
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for name, s in summaries.items():
+        lines.append(f"| {name} | {s['red_violations']} | {s['amber_violations']} | {s['stopped_correctly']} | {s['false_stops']} "
+                     f"| {s['collisions']} | {s['hard_brakes']} | {s['mean_score']:.3f} | {s['mean_route_completion']:.3f} |")
+    return "\n".join(lines)
+
+
+# The guard matters: spawned env workers import this file as __mp_main__ and must not train.
+args = parse_args() if __name__ == "__main__" else None
+if args is not None:
+    import torch
+
+    from tlsim.envs.policy import export_policy
+    from tlsim.fsutil import atomic_write_text
+    from tlsim.planning import load_agent
+
+    # 1. Seeding: one seed drives PPO, torch, numpy and the training episodes.
+    random.seed(args.seed)
+    np.random.seed(args.seed)
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(1)  # a 64x64 MLP gains nothing from threads; the env workers need the cores
+    out, runs = Path(args.out), Path(args.runs)
+    out.mkdir(parents=True, exist_ok=True)
+    (runs / "checkpoints").mkdir(parents=True, exist_ok=True)
+    train_info = {}
+
+    if not args.eval_only:
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+        # 2. Environments: one SUMO per process, so workers are processes.
+        thunks = [make_train_env(r, args.seed, args.train_time_limit) for r in range(args.n_envs)]
+        venv = SubprocVecEnv(thunks, start_method="spawn") if args.n_envs > 1 else DummyVecEnv(thunks)
+        venv.seed(args.seed)
+
+        # 3. PPO: small MLP, unit action range (UnitAction maps it to [-6, 3] m/s^2).
+        model = PPO("MlpPolicy", venv, n_steps=args.n_steps, batch_size=min(128, args.n_steps * args.n_envs), n_epochs=10,
+                    learning_rate=3e-4, gamma=0.995, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0,
+                    policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": -1.0},
+                    seed=args.seed, device="cpu", verbose=0)
+
+        class Checkpoints(BaseCallback):
+            """Atomic SB3 checkpoints every ``every`` steps, a progress line in the log, and the wall-time cap."""
+
+            def __init__(self, every: int, max_s: float | None) -> None:
+                super().__init__()
+                self.every, self.next, self.t0, self.max_s = every, every, time.perf_counter(), max_s
+
+            def _on_step(self) -> bool:
+                if self.max_s is not None and time.perf_counter() - self.t0 > self.max_s:
+                    print(f"wall-time cap reached at {self.num_timesteps} steps", flush=True)
+                    return False
+                if self.num_timesteps >= self.next:
+                    self.next += self.every
+                    path = runs / "checkpoints" / f"ppo_{self.num_timesteps}.zip"
+                    tmp = path.with_name(f".{path.stem}.tmp.{os.getpid()}.zip")  # SB3 appends .zip otherwise
+                    self.model.save(tmp)
+                    os.replace(tmp, path)
+                    ep = [e["r"] for e in self.model.ep_info_buffer]
+                    print(f"{self.num_timesteps} steps  {time.perf_counter() - self.t0:.0f} s  "
+                          f"ep return {np.mean(ep) if ep else float('nan'):.2f} over {len(ep)}", flush=True)
+                return True
+
+        # 4. Train.
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=args.timesteps, callback=Checkpoints(args.checkpoint_every, None if args.max_minutes is None else 60.0 * args.max_minutes))
+        train_s = time.perf_counter() - t0
+        venv.close()
+        tmp = runs / f".final.tmp.{os.getpid()}.zip"
+        model.save(tmp)
+        os.replace(tmp, runs / "final.zip")
+        train_info = {"timesteps": int(model.num_timesteps), "train_wall_s": round(train_s, 1),
+                      "steps_per_s": round(model.num_timesteps / train_s, 1)}
+        print(f"trained {model.num_timesteps} steps in {train_s:.0f} s", flush=True)
+
+        # 5. Export the deterministic actor (plain state_dict) and check it against SB3's predict.
+        export_policy(model, out, {"train_command": " ".join(["python", *sys.argv]), "seed": args.seed, **train_info})
+        from tlsim.envs.policy import MlpPolicy
+
+        probe = np.random.default_rng(0).uniform(-1, 3, (64, 17)).astype(np.float32)
+        mine = np.array([np.clip(MlpPolicy(out)(x), -1, 1) for x in probe])
+        theirs = model.predict(probe, deterministic=True)[0][:, 0]
+        assert np.allclose(mine, theirs, atol=1e-5), "exported policy differs from SB3's"
+
+    # 6. Evaluate the exported policy, through the agent tlsim.run loads, against the references.
+    episodes = eval_episodes(args.eval_episodes, args.eval_seed, args.eval_time_limit)
+    results, t0 = {}, time.perf_counter()
+    for name, agent in (("ppo", load_agent(str(ROOT / "agents" / "ppo.py"), policy=str(out))),
+                        ("ignore_lights", load_agent("ignore_lights")), ("stop_line", load_agent("stop_line"))):
+        results[name] = evaluate(agent, episodes)
+        print(name, summarize(results[name]), flush=True)
+    eval_s = time.perf_counter() - t0
+    summaries = {k: summarize(v) for k, v in results.items()}
+
+    # 7. Report: JSON with every episode, markdown with the table.
+    report = {"episodes": [{"kind": k, "seed": s} for k, s, _ in episodes], "eval_time_limit_s": args.eval_time_limit,
+              "scene_ego": SCENE_EGO, "random_ego": RANDOM_EGO, "base": BASE, "train_reward": TRAIN_REWARD,
+              "summary": summaries, "per_episode": results, "train": train_info, "eval_wall_s": round(eval_s, 1),
+              "machine": f"{platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}"}
+    atomic_write_text(out / "eval.json", json.dumps(report, indent=1))
+    md = (f"Evaluation: {len(episodes)} seeded cross4 episodes (seeds {args.eval_seed}-{args.eval_seed + len(episodes) - 1}; "
+          f"even: the scene's ego, which meets red; odd: a random approach departing in [0, 100] s at 0.3x traffic), "
+          f"{args.eval_time_limit:.0f} s each, noisy-oracle perception, the same seeds for every agent. "
+          "Counts are totals; score and route completion are means.\n\n" + table(summaries) + "\n")
+    atomic_write_text(out / "eval.md", md)
+    print(md)
