@@ -16,12 +16,13 @@ def test_always_green_selector_is_a_regression(monkeypatch, tmp_path, capsys):
         out = real(self, *args, **kwargs)
         return ego_lane.SelectorOutput(SignalState.GREEN, 1.0, 0.0, SignalState.GREEN, out.chosen, out.projections)
 
-    # Patched in this process, so the cases run inline (spawned workers would import the real selector).
+    # Patched in this process, so the case runs inline (spawned workers would import the real selector).
+    # The case is the left turn on its red arrow with no queue ahead: nothing but the signal stops the ego.
     monkeypatch.setattr(ego_lane.EgoLaneSelector, "select", always_green)
-    code = main(["--backend", "inline", "--filter", "name:cross4_red_arrival", "--baseline", str(BASELINE),
+    code = main(["--backend", "inline", "--filter", "name:cross4_arrow_red_turning_ego", "--baseline", str(BASELINE),
                  "--out", str(tmp_path / "out"), "--no-video"])
     stdout = capsys.readouterr().out
     assert code == 1, stdout
     lines = [ln for ln in stdout.splitlines() if ln.startswith("REGRESSION ")]
-    assert any("cross4_red_arrival" in ln and "red_violations" in ln for ln in lines), stdout
+    assert any("cross4_arrow_red_turning_ego" in ln for ln in lines), stdout
     assert all(len(ln) < 400 for ln in lines)

@@ -105,7 +105,7 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
 _CSS = """body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin-bottom:2em}
 td,th{border:1px solid #ccc;padding:4px 6px;font-size:13px;vertical-align:top}th{background:#eee}
 .pass{background:#d8f5d8}.fail{background:#f8d0d0}.error{background:#f0c0f0}.skipped{background:#eee;color:#666}
-.reg{color:#b00;font-weight:bold}img.thumb{width:240px;display:block}small{color:#555}"""
+.reg{color:#b00;font-weight:bold}img.thumb{max-width:240px;max-height:150px;display:block}small{color:#555}"""
 
 
 def write_html(path: Path, out: Path, results: list[dict], regressions: list[str], meta: dict) -> None:
