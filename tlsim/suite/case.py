@@ -195,7 +195,12 @@ def load_case(path: str | os.PathLike) -> Case:
     path = Path(path)
     data = load_yaml(path)
     spec = from_dict(CaseSpec, data, source=str(path))
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    # The digest covers the files the case pulls in too, so editing a route file reruns the case.
+    h = hashlib.sha256(path.read_bytes())
+    for rel in spec.extra_routes:
+        extra = path.parent / rel
+        h.update(extra.read_bytes() if extra.is_file() else rel.encode())
+    digest = h.hexdigest()[:16]
     return Case(spec, path.resolve(), digest)
 
 

@@ -6,7 +6,7 @@ agent: stop_line
 perception: oracle
 group: edge
 tags: [map]
-duration_s: 35
+duration_s: 29
 ego: {depart_s: 0.0}
 map:
   remove_signals: [C]
