@@ -58,7 +58,8 @@ def _pct(v) -> str:
     return "-" if v is None else f"{100 * v:.1f}"
 
 
-def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log_rows: list[dict], note: str) -> str:
+def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log_rows: list[dict], note: str,
+                  history: list[str] = ()) -> str:
     train = config.get("train", {})
     cmd = config.get("command") or train.get("command") or ""
     lines = [f"# {name}", "", note.strip() if note else "", "",
@@ -66,7 +67,9 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
              f"ViTLR, {config['model']['size']} size, n = {config['model']['frames']} frames, input "
              f"{config['model']['input_w']} x {config['model']['input_h']}, {config['model']['state_set']}-state set "
              "(red, yellow, green, off). Architecture: tlsim/perception/README.md.", "",
-             "## Training", "", "```", cmd, "```", ""]
+             "## Training", "", "```", *history, cmd, "```", ""]
+    if history:
+        lines += ["The commands ran in this order (the later ones with `--resume` continue the same run folder).", ""]
     if config.get("train_time_s") is not None:
         lines += [f"Training time: {config['train_time_s'] / 3600:.2f} h on this project's 2-core CPU machine "
                   "(torch 2.13 CPU, 1 thread, sharing the machine with another training run).", ""]
@@ -100,7 +103,8 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
     sub = metrics["subset"]
     lines += ["", "## Reproducible subset", "",
               f"Clips {', '.join(sub['clips'])} of `python -m tlsim.render.dataset --seed {sub['dataset_seed']}` "
-              f"({sub['frames_per_clip']} frames each) regenerate bit for bit; on them this model scores mAP@0.5 "
+              f"({sub['frames_per_clip']} frames each) regenerate from the seed alone (labels exactly; llvmpipe's "
+              "rasterisation may change a few pixels by a few levels); on them this model scores mAP@0.5 "
               f"{_pct(sub['map50'])} %, F1 {_pct(sub['f1'])} %. tests/perception/test_committed_models.py regenerates "
               "them and checks these figures within 2 points.", ""]
     return "\n".join(lines)
@@ -115,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--subset", type=int, default=6, help="test clips in the reproducible subset (default 6)")
     p.add_argument("--train-log", default="", help="the run's log.csv for the per-epoch table")
     p.add_argument("--note", default="", help="a paragraph for the top of the card (how it was trained, caveats)")
+    p.add_argument("--history", action="append", default=[], help="an earlier command of the same run (repeatable, in order)")
     args = p.parse_args(argv)
     try:
         import csv
@@ -138,7 +143,8 @@ def main(argv: list[str] | None = None) -> int:
             with open(args.train_log, newline="") as fh:
                 rows = list(csv.DictReader(fh))
         name = config["model"]["name"]
-        atomic_write_text(model_dir / CARD_FILE, card_markdown(name, config, metrics, data_card, rows, args.note))
+        atomic_write_text(model_dir / CARD_FILE, card_markdown(name, config, metrics, data_card, rows, args.note,
+                                                                   args.history))
         print(f"{model_dir / METRICS_FILE}, {model_dir / CARD_FILE}: test mAP@0.5 {metrics['map50']:.4f}, "
               f"subset ({len(ids)} clips) {sub['map50']:.4f}")
     except (TlsimError, OSError, KeyError, ValueError) as err:

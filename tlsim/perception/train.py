@@ -380,6 +380,9 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", initial=step_in_epoch, total=steps_per_epoch,
                    unit="step", file=sys.stderr, dynamic_ncols=True, disable=None)
         for frames, targets in bar:
+            if cfg.max_steps and global_step >= cfg.max_steps:  # a run resumed at its step limit
+                stop = True
+                break
             outputs = model.forward_train(frames, past_grad=cfg.past_grad)
             loss, parts = criterion(outputs, targets, (frames.shape[-1], frames.shape[-2]))
             if not torch.isfinite(loss):
