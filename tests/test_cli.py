@@ -114,8 +114,21 @@ def test_unknown_agent_and_bad_agent_file(tmp_path):
     assert_one_line_error(run("tlsim.run", "--agent", str(bad), "--perception", "none"), "non-finite")
 
 
-def test_vitlr_without_weights_is_a_clear_error():
-    assert_one_line_error(run("tlsim.run", "--perception", "vitlr3"), "vitlr3")
+def test_vitlr_without_weights_is_a_clear_error(tmp_path):
+    assert_one_line_error(run("tlsim.run", "--perception", "vitlr3", "--models", str(tmp_path)), "vitlr3")
+
+
+def test_corrupt_vitlr_weights_are_a_clear_error(tmp_path):
+    import shutil
+
+    from tlsim.recognition.factory import MODELS_DIR
+
+    dst = tmp_path / "vitlr3"
+    dst.mkdir()
+    shutil.copyfile(MODELS_DIR / "vitlr3" / "config.json", dst / "config.json")
+    dst.joinpath("weights.pt").write_bytes((MODELS_DIR / "vitlr3" / "weights.pt").read_bytes()[:1000])
+    assert_one_line_error(run("tlsim.run", "--perception", "vitlr3", "--backend", "onnx", "--models", str(tmp_path)),
+                          "weights.pt", "re-export")
 
 
 def test_run_any_network_by_path(netgenerate_grid, tmp_path):

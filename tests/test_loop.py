@@ -91,3 +91,25 @@ def test_npu_latency_delays_the_selected_state(cross4):
     ages = [r.selected.age_s for r in result.records if r.selected.age_s != float("inf")]
     assert min(ages) >= 0.18 - 1e-6  # capture delay + NPU latency at the least
     assert result.summary["red_violations"] == 0 and result.summary["stopped_correctly"] == 1
+
+
+def test_vitlr3_onnx_closed_loop_is_deterministic(cross4):
+    """The committed ViTLR-3 on the onnx backend drives the loop through the NPU pipeline; the
+    same seed gives the same detections and the same score."""
+    from tlsim.recognition.factory import make_recognizer
+
+    scene, hdmap = cross4
+    ego = replace(scene.spec.ego, depart_s=20.0)
+    runs = []
+    for _ in range(2):
+        loop = ClosedLoop(scene, hdmap, load_agent("stop_line"), make_recognizer("vitlr3", "onnx", threads=1), seed=0,
+                          duration_s=8.0, ego=ego)
+        runs.append(loop.run())
+        assert loop.pipeline is not None and 0.0 < loop.pipeline.latency_s < 0.05  # >= 25 FPS on RV1126
+        assert loop.pipeline.processed > 0
+    a, b = runs
+    dets = lambda r: [[(d.state, round(d.score, 4), tuple(round(v, 1) for v in d.box)) for d in rec.detections]  # noqa: E731
+                      for rec in r.records]
+    assert dets(a) == dets(b)
+    assert sum(len(rec.detections) for rec in a.records) > 0
+    assert a.summary["score"] == b.summary["score"]

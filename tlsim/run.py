@@ -27,10 +27,21 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m tlsim.run", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scene", default="cross4", help="scene name (`python -m tlsim.scenes list`), scene folder, .sumocfg or .net.xml")
-    parser.add_argument("--agent", default="stop_line", help="agent name in agents/ (stop_line, oracle, ignore_lights) or a path to an agent .py (runs its code)")
-    parser.add_argument("--perception", default="oracle", choices=PERCEPTIONS,
-                        help="recognizer (default oracle until ViTLR is deployed); none = no camera, for agents that use the true state")
-    parser.add_argument("--backend", default="rknn", choices=BACKENDS, help="ViTLR runtime backend")
+    parser.add_argument("--agent", default="stop_line", help="agent name in agents/ (stop_line, oracle, ignore_lights, ppo) or a path to an agent .py (runs its code)")
+    parser.add_argument("--perception", default="vitlr3", choices=PERCEPTIONS,
+                        help="recognizer (default vitlr3: the committed ViTLR-3; oracle = ground-truth detections); "
+                             "none = no camera, for agents that use the true state")
+    parser.add_argument("--backend", default="rknn", choices=BACKENDS,
+                        help="ViTLR runtime: rknn (INT8 in rknn-toolkit2's simulator, built at start-up, ~1 min), "
+                             "onnx (float, fast) or torch")
+    parser.add_argument("--models", default=None, metavar="DIR",
+                        help="folder holding the ViTLR model folders vitlr1/3/5 (default: the repository's models/)")
+    parser.add_argument("--npu", default="rv1126", choices=["rv1126", "rv1126b"],
+                        help="chip whose estimated NPU latency delays ViTLR results (default rv1126)")
+    parser.add_argument("--npu-policy", default="drop", choices=["drop", "queue"],
+                        help="frames arriving while the NPU is busy: drop (default) or queue")
+    parser.add_argument("--npu-latency", type=float, default=None, metavar="S",
+                        help="override the estimated NPU latency per frame [s]")
     parser.add_argument("--conditions", default=None, help=f"preset ({', '.join(PRESETS)}) or a YAML file of conditions; default: the scene's")
     parser.add_argument("--seed", type=int, default=0, help="seed for SUMO, rendering, noise and localization")
     parser.add_argument("--duration", type=float, default=None, metavar="S", help="seconds after the ego departs (default: the scene's)")
@@ -61,6 +72,7 @@ def run(args) -> dict:
     from tlsim.loop import ClosedLoop
     from tlsim.planning import load_agent
     from tlsim.recognition.factory import make_recognizer
+    from tlsim.recognition.pipeline import PipelineConfig
     from tlsim.render.presets import load_conditions
     from tlsim.scenes import load_scene
     from tlsim.viz.overlay import PANEL_W, VideoWriter, camera_overlay, topdown_panel
@@ -71,8 +83,15 @@ def run(args) -> dict:
     scene = load_scene(args.scene)
     hdmap = HDMap.from_scene(scene)
     agent = load_agent(args.agent)
-    recognizer = make_recognizer(args.perception, args.backend)
-    loop = ClosedLoop(scene, hdmap, agent, recognizer, seed=args.seed, duration_s=args.duration, renderer=args.renderer)
+    from tlsim.recognition.factory import MODELS_DIR
+
+    recognizer = make_recognizer(args.perception, args.backend, models_dir=Path(args.models) if args.models else MODELS_DIR,
+                                 progress=lambda m: print(m, file=sys.stderr, flush=True))
+    pipeline = None
+    if callable(getattr(recognizer, "npu_latency_s", None)):
+        pipeline = PipelineConfig(npu_latency_s=args.npu_latency, chip=args.npu, policy=args.npu_policy)
+    loop = ClosedLoop(scene, hdmap, agent, recognizer, seed=args.seed, duration_s=args.duration, renderer=args.renderer,
+                      pipeline=pipeline)
     if args.conditions:
         heading = hdmap.lanes[loop.ego_spec.start_lane].heading_at_end()
         loop.conditions = load_conditions(args.conditions, scene.spec.conditions, heading)
@@ -118,6 +137,10 @@ def run(args) -> dict:
         "timings_s": {k: round(v, 3) for k, v in result.timings.items()},
         "ego_route": loop.route, "events": s["events"],
     }
+    if loop.pipeline is not None:
+        report["npu"] = {"chip": args.npu, "policy": args.npu_policy, "latency_s": round(loop.pipeline.latency_s, 4),
+                         "capture_delay_s": loop.pipeline.config.capture_delay_s,
+                         "frames_processed": loop.pipeline.processed, "frames_dropped": loop.pipeline.dropped}
     atomic_write_text(out / "report.json", json.dumps(report, indent=1))
     plot_profile(result.records, str(out / "profile.png"), f"{scene.name} seed {args.seed} agent {result.agent} perception {args.perception}")
     return report
