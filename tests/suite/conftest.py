@@ -9,8 +9,9 @@ import pytest
 from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 BASELINE = DEFAULT_CASES / "baseline.json"
-#: The fast subset of ``make test``: the cases marked ``fast: true`` on the oracle (or no) perception.
-FAST_FILTER = "fast and (perception:oracle or perception:none)"
+#: The fast subset of ``make test``: the cases marked ``fast: true`` (oracle/no perception, plus
+#: ViTLR-3 on the onnx and on the rknn backend).
+FAST_FILTER = "fast"
 
 
 @pytest.fixture(scope="session")

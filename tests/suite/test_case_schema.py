@@ -19,8 +19,10 @@ def test_committed_catalogue():
     groups = {c.spec.group for c in cases}
     assert {"nominal", "neighbour", "occlusion", "lighting", "localization", "edge"} <= groups
     assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(c.spec.perception, c.spec.backend) for c in cases}
-    # The fast subset holds no ViTLR case until the models land.
-    assert all(c.spec.perception in ("oracle", "none") for c in cases if c.spec.fast)
+    # The fast subset: oracle/no-camera cases plus one ViTLR-3 case per deployed backend.
+    fast = [c.spec for c in cases if c.spec.fast]
+    assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(s.perception, s.backend) for s in fast}
+    assert sum(s.perception.startswith("vitlr") for s in fast) == 2
 
 
 def test_unknown_key_names_key_file_and_closest(tmp_path):

@@ -1,5 +1,5 @@
 name: vitlr3_rknn_cross4_red_arrival
-description: ViTLR-3 on the rknn backend at the cross4 red arrival (fast subset once the model lands).
+description: ViTLR-3 on the rknn backend at the cross4 red arrival.
 scene: cross4
 seed: 0
 agent: stop_line
@@ -7,6 +7,7 @@ perception: vitlr3
 backend: rknn
 group: nominal
 tags: [vitlr, rknn]
+fast: true
 duration_s: 30
 ego: {depart_s: 20.0}
 exercises: {arrival: red}
