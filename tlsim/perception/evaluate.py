@@ -72,15 +72,20 @@ def predict_clip_stream(stream, clip) -> list:
 
 def evaluate_stream(stream, clips, policy, progress: bool = False) -> tuple[dict, list]:
     """Like :func:`evaluate_model`, through a streaming runtime (torch, onnx or rknn backend)."""
+    return _evaluate(lambda c: predict_clip_stream(stream, c), stream.cfg, clips, policy,
+                     f"eval {stream.cfg.name} ({stream.backend.name})" if progress else None)
+
+
+def _evaluate(predict, cfg, clips, policy, progress_desc: str | None) -> tuple[dict, list]:
+    """``predict(clip)`` on every clip, then the metrics and breakdowns -> (result dict, records)."""
     from tlsim.perception.metrics import breakdowns, evaluate
 
-    cfg = stream.cfg
     it = clips
-    if progress:
+    if progress_desc:
         from tqdm import tqdm
 
-        it = tqdm(clips, desc=f"eval {cfg.name} ({stream.backend.name})", unit="clip", leave=False)
-    dets = [predict_clip_stream(stream, c) for c in it]
+        it = tqdm(clips, desc=progress_desc, unit="clip", leave=False)
+    dets = [predict(c) for c in it]
     records = image_records(clips, dets, policy, cfg.state_set)
     res = evaluate(records, cfg.num_states, state_names=cfg.states)
     res.update(breakdowns(records, cfg.num_states, cfg.states))
@@ -108,20 +113,8 @@ def image_records(clips, detections, policy, state_set: str, start_id: int = 0):
 
 def evaluate_model(model, clips, policy, batch: int = 8, progress: bool = False) -> tuple[dict, list]:
     """Overall metrics and breakdowns of ``model`` on ``clips`` -> (result dict, records)."""
-    from tlsim.perception.metrics import breakdowns, evaluate
-
-    cfg = model.cfg
-    it = clips
-    if progress:
-        from tqdm import tqdm
-
-        it = tqdm(clips, desc=f"eval {cfg.name}", unit="clip", leave=False)
-    dets = [predict_clip(model, c, batch=batch) for c in it]
-    records = image_records(clips, dets, policy, cfg.state_set)
-    res = evaluate(records, cfg.num_states, state_names=cfg.states)
-    res.update(breakdowns(records, cfg.num_states, cfg.states))
-    res["n_frames"] = cfg.frames
-    return res, records
+    return _evaluate(lambda c: predict_clip(model, c, batch=batch), model.cfg, clips, policy,
+                     f"eval {model.cfg.name}" if progress else None)
 
 
 def measure_fps(model, threads: int | None = None, iters: int = 10) -> dict:

@@ -200,9 +200,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{check['backbone_max_abs_diff']:.2e}, head {check['head_max_abs_diff']:.2e})")
         if args.rknn:
             from tlsim.perception.calib import load_calibration
-            from tlsim.perception.data import TargetPolicy, load_image, read_clips
-            from tlsim.perception.postprocess import Letterbox, to_input
-            from tlsim.perception.rknn_build import (CALIB_DIR, QUANT_FILE, TARGET, RknnBackend, accuracy_analysis)
+            from tlsim.perception.data import TargetPolicy, read_clips
+            from tlsim.perception.rknn_build import (CALIB_DIR, QUANT_FILE, TARGET, RknnBackend, accuracy_analysis,
+                                                     frame_input)
 
             clips = read_clips(args.data, "val")[: args.clips]
             if not clips:
@@ -222,10 +222,7 @@ def main(argv: list[str] | None = None) -> int:
             backend = RknnBackend.build(model, args.model, quant=chosen)
             window = load_calibration(CALIB_DIR)[0]
             cfg = model.cfg
-            xs = []
-            for path in window[-cfg.frames:]:
-                img = load_image(path)
-                xs.append(to_input(Letterbox.fit(img.shape[1], img.shape[0], cfg.input_w, cfg.input_h).apply(img))[None])
+            xs = [frame_input(path, cfg) for path in window[-cfg.frames:]]
             feats = [backend.backbone(x) for x in xs]
             accuracy_analysis(backend, [xs[-1]], feats, rdir)
             backend.release()

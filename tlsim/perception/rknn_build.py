@@ -88,6 +88,15 @@ def _quiet(enabled: bool = True):
             os.close(saved[1])
 
 
+def frame_input(path, cfg) -> np.ndarray:
+    """An image file as the network input (1, 3, H, W) float32, letterboxed to ``cfg``'s size."""
+    from tlsim.perception.data import load_image
+    from tlsim.perception.postprocess import Letterbox, to_input
+
+    img = load_image(path)
+    return to_input(Letterbox.fit(img.shape[1], img.shape[0], cfg.input_w, cfg.input_h).apply(img))[None]
+
+
 def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> tuple[Path, Path]:
     """Write (or reuse) the calibration ``.npy`` files -> (backbone dataset.txt, head dataset.txt).
 
@@ -97,8 +106,6 @@ def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> t
     import onnxruntime as ort
 
     from tlsim.perception.calib import load_calibration
-    from tlsim.perception.data import load_image
-    from tlsim.perception.postprocess import Letterbox, to_input
 
     cfg = model.cfg
     windows = load_calibration(calib_dir)
@@ -117,9 +124,7 @@ def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> t
     for w, paths in enumerate(windows):
         feats = []
         for k, path in enumerate(paths):
-            img = load_image(path)
-            lb = Letterbox.fit(img.shape[1], img.shape[0], cfg.input_w, cfg.input_h)
-            x = to_input(lb.apply(img))[None]
+            x = frame_input(path, cfg)
             name = f"frame_{w:02d}_{k}.npy"
             np.save(tmp / name, x)
             bb_lines.append(str(folder / name))
