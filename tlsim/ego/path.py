@@ -63,24 +63,28 @@ class RoutePath:
         """Total path length [m]."""
         return float(self._s[-1])
 
+    def _locate(self, s_m: float) -> tuple[float, int]:
+        """``s_m`` clamped to the path, and the index of the segment it lies on."""
+        # Scalar min/max, not np.clip: these run several times per simulation step.
+        s = min(max(float(s_m), 0.0), self.length_m)
+        i = int(np.searchsorted(self._s, s, side="right")) - 1
+        return s, min(max(i, 0), len(self._seg_len) - 1)
+
     def pose_at(self, s_m: float) -> tuple[float, float, float]:
         """``(x [m], y [m], yaw [rad])`` at arclength ``s_m`` (clamped to the path)."""
-        s = float(np.clip(s_m, 0.0, self.length_m))
-        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        s, i = self._locate(s_m)
         t = (s - self._s[i]) / max(self._seg_len[i], 1e-9)
         p = self.points[i] + t * (self.points[i + 1] - self.points[i])
         return float(p[0]), float(p[1]), float(self._heading[i])
 
     def lane_at(self, s_m: float) -> str:
         """Id of the lane the path runs on at ``s_m``."""
-        s = float(np.clip(s_m, 0.0, self.length_m))
-        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        s, i = self._locate(s_m)
         return self.lane_ids[int(self._owner[i + 1])]
 
     def owner_at(self, s_m: float) -> int:
         """Index into ``lane_ids`` of the lane the path runs on at ``s_m``."""
-        s = float(np.clip(s_m, 0.0, self.length_m))
-        i = int(np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1))
+        s, i = self._locate(s_m)
         return int(self._owner[i + 1])
 
     def segment_points(self, k: int) -> np.ndarray:

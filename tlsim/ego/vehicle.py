@@ -8,6 +8,7 @@ longitudinal acceleration, bounded by physical limits.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -42,10 +43,10 @@ class EgoVehicle:
 
     def __init__(self, hdmap: HDMap, lane_path: Sequence[str], front_s_m: float, speed_mps: float,
                  length_m: float = 4.6, width_m: float = 1.85, limits: EgoLimits = EgoLimits()) -> None:
-        from highway_env.road.lane import PolyLaneFixedWidth
         from highway_env.road.road import Road, RoadNetwork
-        from highway_env.vehicle.controller import ControlledVehicle
 
+        PolyLaneFixedWidth, ControlledVehicle = _highway_classes()
+        self._front_s = None
         self.path = RoutePath(hdmap, lane_path)
         self.length_m, self.width_m, self.limits = length_m, width_m, limits
         network = RoadNetwork()
@@ -103,8 +104,10 @@ class EgoVehicle:
     @property
     def front_s_m(self) -> float:
         """Arclength of the front bumper along the route path [m]."""
-        x, y = self.front_xy
-        return self.path.project(x, y)
+        if self._front_s is None:  # the loop asks many times per step; the pose changes only in step()
+            x, y = self.front_xy
+            self._front_s = self.path.project(x, y)
+        return self._front_s
 
     @property
     def lane_id(self) -> str:
@@ -136,6 +139,51 @@ class EgoVehicle:
         x0, y0 = self.center_xy
         Vehicle.act(self._veh, {"steering": steer, "acceleration": a})
         Vehicle.step(self._veh, dt_s)
+        self._front_s = None
         self._veh.speed = max(0.0, float(self._veh.speed))
         self.accel_mps2, self.steering_rad = a, steer
         self.distance_m += math.hypot(self.center_xy[0] - x0, self.center_xy[1] - y0)
+
+
+@functools.lru_cache(maxsize=1)
+def _highway_classes():
+    """highway-env's lane and controlled vehicle, with the two hot spots of a step made O(1) in Python.
+
+    * ``local_coordinates``: highway-env walks the lane's 1 m curve samples backwards in Python,
+      projecting onto each until one projects forward (~100 numpy calls per query); this does
+      the same search with one vectorised projection, so it returns the same (lon, lat).
+    * ``on_state_update``: highway-env searches every lane of the network for the closest one
+      (``get_closest_lane_index``) after each step; the ego's lane comes from its route path
+      instead, so the vehicle keeps following the lane it is steered along.
+    """
+    from highway_env.road.lane import PolyLaneFixedWidth
+    from highway_env.vehicle.controller import ControlledVehicle
+
+    class RouteLane(PolyLaneFixedWidth):
+        def __init__(self, *args, **kwargs) -> None:
+            super().__init__(*args, **kwargs)
+            poses = self.curve.poses
+            self._origin = np.array([p.position for p in poses])
+            self._normal = np.array([p.normal for p in poses])
+            self._ortho = np.array([p.orthonormal for p in poses])
+
+        def local_coordinates(self, position) -> tuple[float, float]:
+            d = np.asarray(position, float) - self._origin
+            lon = d[:, 0] * self._normal[:, 0] + d[:, 1] * self._normal[:, 1]
+            lat = d[:, 0] * self._ortho[:, 0] + d[:, 1] * self._ortho[:, 1]
+            s = self.curve.s_samples
+            n = len(s)
+            # highway-env's order: the last pose, then poses n-2 .. 1 backwards, else the first.
+            if lon[-1] >= 0:
+                i = n - 1
+            else:
+                ahead = np.nonzero(lon[1:n - 1] >= 0)[0]
+                i = int(ahead[-1]) + 1 if len(ahead) else 0
+            return float(s[i] + lon[i]), float(lat[i])  # s[0] = 0
+
+    class RouteVehicle(ControlledVehicle):
+        def on_state_update(self) -> None:
+            self.lane_index = self.target_lane_index
+            self.lane = self.road.network.get_lane(self.lane_index)
+
+    return RouteLane, RouteVehicle

@@ -25,7 +25,7 @@ The ego never reverses: a deceleration that would stop it within the step is cut
 | --- | --- | --- | --- |
 | ``speed`` | m/s | [0, 40] | ego speed |
 | ``acceleration`` | m/s^2 | [-10, 10] | the acceleration applied last step |
-| ``stop_distance`` | m | [-50, 1000] | front bumper to the next signalized stop line on the route, from localization (1000: none ahead) |
+| ``stop_distance`` | m | [-50, 1000] | front bumper to the next signalized stop line on the route, from localization (1000: none ahead; negative for the first 3 m past a line) |
 | ``signal`` (6,) | - | {0, 1} | one-hot perceived ego-lane state: RED, YELLOW, RED_YELLOW, GREEN, OFF, UNKNOWN |
 | ``signal_confidence`` | - | [0, 1] | perception's confidence (0 for UNKNOWN) |
 | ``signal_age`` | s | [0, 100] | since the state was last confirmed (100: never) |
@@ -381,7 +381,7 @@ def state_observation(o, t0_s: float, image: Optional[np.ndarray] = None) -> dic
     one_hot[int(o.signal_state)] = 1.0
 
     def box(v, lo, hi):
-        return np.array([np.clip(v, lo, hi)], np.float32)
+        return np.array([min(max(float(v), lo), hi)], np.float32)
 
     out = {
         "speed": box(o.speed_mps, 0, 40), "acceleration": box(o.accel_mps2, -10, 10),
