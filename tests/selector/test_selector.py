@@ -66,3 +66,50 @@ def test_arbiter_rules():
     assert arb.update(S.RED, 0.9, 3.4) == S.RED            # two frames confirm
     assert arb.update(S.OFF, 0.0, 3.5) == S.RED            # off holds the colour
     assert 0.0 < arb.confidence <= 1.0 and arb.age_s(3.5) == pytest.approx(0.1)
+
+
+@pytest.fixture(scope="module")
+def tjunction_map():
+    return HDMap.from_scene(load_scene("tjunction"))
+
+
+def _tjunction_east_approach(hdmap, distance_m):
+    """The through and left-arrow heads of E_in, and a camera pose ``distance_m`` before its near pole."""
+    through = [h for h in hdmap.heads if h.group_id == "C/E_in/0"]
+    arrow = [h for h in hdmap.heads if h.group_id == "C/E_in/1"]
+    return through, arrow, Pose(10.4 + distance_m, 4.8, 0.0, math.pi)
+
+
+def _shifted(dets, du):
+    return [Detection((d.box[0] + du, d.box[1], d.box[2] + du, d.box[3]), d.state, d.score) for d in dets]
+
+
+@pytest.mark.parametrize("distance_m", [60.0, 150.0])
+def test_side_by_side_heads_keep_their_order_under_a_shift(tjunction_map, distance_m):
+    # Every tjunction pole carries the arrow head 0.5 m beside the through head (no mast arm to
+    # fall back on): a few px apart at range. A
+    # localization error moves both detections relative to the crosses by more than their spacing;
+    # the joint assignment still gives each cross its own head's detection.
+    cam = Camera()
+    through, arrow, pose = _tjunction_east_approach(tjunction_map, distance_m)
+    sel = EgoLaneSelector(cam, [0.5, 0.5, 0.01, 0.004])
+    proj = {p.head_id: p for p in sel.project(through + arrow, pose)}
+    spacing = min(abs(proj[a.id].uv[0] - proj[t.id].uv[0]) for a in arrow for t in through)
+    dets = [_det(proj[h.id].uv, S.GREEN, 1.0) for h in through] + [_det(proj[h.id].uv, S.RED, 1.0) for h in arrow]
+    for du in (-1.5 * spacing, 1.5 * spacing):
+        sel.reset()
+        shifted = _shifted(dets, du)
+        assert sel.select(shifted, arrow, pose, 0.0, other_heads=through + arrow).raw_state == S.RED
+        sel.reset()
+        assert sel.select(shifted, through, pose, 0.0, other_heads=through + arrow).raw_state == S.GREEN
+
+
+def test_one_detection_between_two_close_heads_is_not_guessed(tjunction_map):
+    cam = Camera()
+    through, arrow, pose = _tjunction_east_approach(tjunction_map, 150.0)
+    sel = EgoLaneSelector(cam, [0.5, 0.5, 0.01, 0.004])
+    proj = {p.head_id: p for p in sel.project(through + arrow, pose)}
+    # Only the through head of the pole nearest the arrow is detected: at 150 m it could be either.
+    t = min(through, key=lambda h: min(abs(proj[a.id].uv[0] - proj[h.id].uv[0]) for a in arrow))
+    out = sel.select([_det(proj[t.id].uv, S.GREEN, 1.0)], arrow, pose, 0.0, other_heads=through + arrow)
+    assert out.raw_state is None

@@ -17,11 +17,13 @@
 4. The detection whose box centre lies inside a circle and is closest to its cross (distance
    relative to the radius) is selected; its state is the frame's raw ego-lane state. One
    refinement over the paper: the other heads in view (``other_heads``, e.g. the left-arrow head
-   0.5 m beside the through head on the same pole) are projected too, and a detection that lies
-   nearer to one of them than to every governing head is not taken, and a governing head whose
-   projection lies within half its radius of another head's projection is ambiguous and is not
-   used that frame (at 150 m the arrow head 0.5 m beside the through head on one pole is 3 px
-   away, inside the localization error; the mast-arm head over the lane stays usable).
+   0.5 m beside the through head on the same pole) are projected too, and detections are assigned
+   to all crosses jointly (least squares, one per head, inside the circles), so a detection that
+   belongs to a neighbouring head is not taken. Localization error moves the crosses of one pole
+   together, so the assignment keeps the heads' left-right order even when the error exceeds
+   their spacing (at 150 m the arrow head is 3 px from the through head). Only when a cross has
+   other crosses within half its radius and fewer detections than heads there is the pairing a
+   guess; that head is not used in that frame (see :meth:`EgoLaneSelector._match`).
 5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time.
 """
 
@@ -141,16 +143,47 @@ class EgoLaneSelector:
         projections = self.project(heads, est_pose)
         governing = {h.id for h in heads}
         others = self.project([h for h in other_heads if h.id not in governing], est_pose)
-        usable = [p for p in projections
-                  if all(math.hypot(p.uv[0] - o.uv[0], p.uv[1] - o.uv[1]) >= 0.5 * p.radius_px for o in others)]
-        chosen, best = None, math.inf
-        for det in detections:
-            cu, cv = det.center
-            nearest_other = min((math.hypot(cu - o.uv[0], cv - o.uv[1]) for o in others), default=math.inf)
-            for p in usable:
-                d = math.hypot(cu - p.uv[0], cv - p.uv[1])
-                if d <= p.radius_px and d < nearest_other and d / p.radius_px < best:
-                    chosen, best = det, d / p.radius_px
+        chosen = self._match(detections, projections, others)
         raw = chosen.state if chosen is not None else None
         state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s)
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
+
+    @staticmethod
+    def _match(detections: Sequence[Detection], governing: Sequence[Projection], others: Sequence[Projection]) -> Optional[Detection]:
+        """The detection taken for the governing heads, or ``None``.
+
+        Detections are assigned jointly to every projected head, governing or not, one detection
+        per head, minimising the sum of squared distances relative to each circle's radius, and
+        only inside a circle. Localization error shifts all crosses of one pole together, so on a
+        pole of side-by-side heads (the through head and its arrow, 0.5 m apart) the least-squares
+        assignment keeps their left-right order: the arrow's detection goes to the arrow's cross
+        even when the shift is larger than the heads' spacing. When a governing head's cross has
+        other crosses within half its radius and fewer detections in its circle than such heads,
+        which detection belongs to which head is a guess, and the head is not used that frame.
+        Of the governing heads left, the detection nearest its cross (relative to the radius) wins.
+        """
+        if not detections or not governing:
+            return None
+        from scipy.optimize import linear_sum_assignment
+
+        heads = list(governing) + list(others)
+        centers = np.array([d.center for d in detections], dtype=float)
+        uv = np.array([p.uv for p in heads], dtype=float)
+        radius = np.array([p.radius_px for p in heads], dtype=float)
+        dist = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1])
+        inside = dist <= radius[None, :]
+        if not inside[:, :len(governing)].any():
+            return None
+        rel = dist / radius[None, :]
+        outside_cost = 1e6  # larger than any sum of in-circle costs: such pairs are never preferred
+        rows, cols = linear_sum_assignment(np.where(inside, rel**2, outside_cost))
+        chosen, best = None, math.inf
+        for i, j in zip(rows, cols):
+            if j >= len(governing) or not inside[i, j]:
+                continue
+            crowd = np.hypot(uv[:, 0] - uv[j, 0], uv[:, 1] - uv[j, 1]) < 0.5 * radius[j]
+            if crowd.sum() > 1 and inside[:, j].sum() < crowd.sum():
+                continue
+            if rel[i, j] < best:
+                chosen, best = detections[i], float(rel[i, j])
+        return chosen
