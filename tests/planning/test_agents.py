@@ -29,6 +29,15 @@ def test_stop_line_decisions():
     assert a.act(obs(S.GREEN, 60.0, 10.0, leader=8.0)) < -1.0  # follows the leader
 
 
+@pytest.mark.parametrize("state", [S.UNKNOWN, S.OFF, S.RED])
+def test_stop_line_does_not_creep_over_the_line_when_slow_inside_the_margin(state):
+    # 1.2 m before the line (inside the 1.5 m margin) at 0.8 m/s it can still stop: it must brake,
+    # not roll on as if committed.
+    a = load_agent("stop_line")
+    assert a.act(obs(state, 1.2, 0.8)) < -0.2
+    assert a.act(obs(state, 0.3, 0.0)) <= 0.0              # waiting at the line: stays
+
+
 def test_bad_agents(tmp_path):
     with pytest.raises(TlsimError, match="not found"):
         load_agent("nope")

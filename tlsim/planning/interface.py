@@ -24,7 +24,8 @@ class Observation:
         t_s: simulation time [s].
         speed_mps, accel_mps2: ego speed [m/s] and last acceleration [m/s^2].
         stop_distance_m: front bumper to the next signalized stop line on the route [m] (from
-            the HD map and localization), ``None`` when there is none ahead.
+            the HD map and localization), ``None`` when there is none ahead; negative (down to
+            -3 m) just after the bumper crossed a line, which still governs the ego there.
         signal_state: the ego-lane signal state (perceived, or true for oracle agents).
         signal_confidence: in [0, 1]. signal_age_s: seconds since it was last confirmed.
         leader_gap_m, leader_speed_mps: bumper gap [m] and speed [m/s] of the vehicle ahead, ``None`` if none.

@@ -7,8 +7,8 @@
   end). If even ``b_max`` cannot stop the car before the line, it goes (it is committed).
 - YELLOW: the dilemma-zone decision at yellow onset, once per yellow: stop if
   ``d > v t_r + v^2 / (2 b)`` (it can stop comfortably), otherwise go.
-- UNKNOWN / OFF: conservative: treated as red while a stop at ``b_max`` is still possible; it
-  keeps waiting at the line until a colour is known.
+- UNKNOWN / OFF: conservative: treated as red (stop while ``b_max`` can still stop the car before
+  the line); it keeps waiting at the line until a colour is known.
 - GREEN: go.
 """
 
@@ -58,15 +58,16 @@ class StopLinePlanner:
         if not p.obey_signals or obs.stop_distance_m is None:
             return acc
         d = obs.stop_distance_m - p.margin_m
+        # Committed only when even b_max cannot stop the car before the line itself (not before
+        # the margin: a slow car a little inside the margin can still stop, and must).
+        can_still_stop = obs.stop_distance_m > -0.5 and v * v / (2.0 * p.b_max_mps2) <= obs.stop_distance_m + 0.5
         stop = False
-        if state in (SignalState.RED, SignalState.RED_YELLOW):
-            stop = obs.stop_distance_m > -0.5 and v * v / (2.0 * p.b_max_mps2) <= obs.stop_distance_m + 0.5
+        if state in (SignalState.RED, SignalState.RED_YELLOW, SignalState.UNKNOWN, SignalState.OFF):
+            stop = can_still_stop
         elif state == SignalState.YELLOW:
             if self._yellow_decision is None:
                 self._yellow_decision = can_stop(d, v, p.t_reaction_s, p.b_comf_mps2)
             stop = self._yellow_decision
-        elif state in (SignalState.UNKNOWN, SignalState.OFF):
-            stop = d > v * v / (2.0 * p.b_max_mps2) or v < 0.5
         if stop and obs.stop_distance_m > -0.5:
             acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
             room = max(d, 0.05)
