@@ -59,6 +59,30 @@ def test_same_seed_same_trajectory(cross4):
     assert [(r.t_s, r.x_m, r.y_m, r.speed_mps) for r in a.records] == [(r.t_s, r.x_m, r.y_m, r.speed_mps) for r in b.records]
 
 
+def test_a_just_crossed_line_still_governs_at_a_negative_distance(cross4):
+    from tlsim.loop import PAST_LINE_M
+
+    scene, hdmap = cross4
+    loop = ClosedLoop(scene, hdmap, load_agent("ignore_lights"), None, seed=0, duration_s=40.0,
+                      ego=replace(scene.spec.ego, depart_s=0.0))
+    loop.reset()
+    seen, first = [], loop.governing()
+    while not loop.done:
+        obs = loop.observe()
+        stop = loop.governing()
+        seen.append(None if stop is None else (stop.lane_id, stop.distance_m))
+        loop.apply(2.0)
+        if obs.stop_distance_m is not None and obs.stop_distance_m < -PAST_LINE_M - 2.0:
+            break
+    loop.close()
+    behind = [d for lane, d in (x for x in seen if x is not None) if lane == first.lane_id and d < 0]
+    assert behind and min(behind) >= -PAST_LINE_M - 1e-6
+    assert max(behind) < 0
+    # Past those metres the line no longer governs: the ego is free of it.
+    after = seen[seen.index((first.lane_id, min(behind))) + 1:]
+    assert after and all(x is None or x[0] != first.lane_id for x in after)
+
+
 def test_nan_action_is_a_clear_error(cross4, tmp_path):
     scene, hdmap = cross4
 

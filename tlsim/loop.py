@@ -41,6 +41,9 @@ from tlsim.traffic.session import SessionConfig, TrafficSession
 
 #: The selector's accuracy is scored on frames with the stop line at most this far ahead [m].
 SELECTOR_RANGE_M = 120.0
+#: After its front bumper crosses a stop line, the ego is still governed by it for this long [m]
+#: (a negative stop distance), so a stop just past the line is a stop for that line.
+PAST_LINE_M = 3.0
 
 
 @dataclass
@@ -122,6 +125,7 @@ class ClosedLoop:
         self.pipeline = NpuPipeline(recognizer, pipeline) if (pipeline is not None and recognizer is not None) else None
         self._last_out: Optional[SelectorOutput] = None
         self._last_dets: list = []
+        self._last_stop = None
         self._pending = None
         self.last_frame: Optional[Frame] = None
         self.session: Optional[TrafficSession] = None
@@ -150,6 +154,7 @@ class ClosedLoop:
         if self.pipeline is not None:
             self.pipeline.reset()
         self._last_out, self._last_dets = None, []
+        self._last_stop = None  # (NextStop, its path arclength [m]): see governing()
         if self.agent is not None:
             self.agent.reset()
         self.records = []
@@ -193,11 +198,26 @@ class ClosedLoop:
 
     # ------------------------------------------------------------------ one step
     def governing(self):
-        """The next stop line on the route from the ego's true lane (None if none ahead)."""
+        """The stop line that governs the ego now (None if none), from its true position.
+
+        The next stop line on the route ahead, except for the first :data:`PAST_LINE_M` metres
+        after the ego's front bumper crossed one: then that line, at a negative distance. A
+        planner that brakes for a line it places too far (localization error) ends just past it,
+        and must still see it as the line it stops for rather than race on to the next one.
+        """
         x, y = self.ego.front_xy
         lane = self.ego.lane_id
         pos, _ = lane_position(self.hdmap.lanes[lane], x, y)
-        return self.hdmap.next_stop(lane, pos, self.route)
+        ahead = self.hdmap.next_stop(lane, pos, self.route)
+        s = self.ego.front_s_m
+        last = self._last_stop
+        if last is not None:
+            stop, s_line = last
+            if (ahead is None or ahead.lane_id != stop.lane_id) and 0.0 <= s - s_line <= PAST_LINE_M:
+                return replace(stop, distance_m=s_line - s)
+        if ahead is not None:
+            self._last_stop = (ahead, s + ahead.distance_m)
+        return ahead
 
     def observe(self) -> Observation:
         """Advance SUMO one step, render, perceive and select; returns what the planner sees.
@@ -251,7 +271,10 @@ class ClosedLoop:
             if self.recognizer is not None:
                 detections = self.recognizer.infer(frame)
             t3 = time.perf_counter()
-            out = self.selector.select(detections, heads, est, t_s, other_heads=nearby)
+            if self.signal_model is None or self.recognizer is not None:
+                out = self.selector.select(detections, heads, est, t_s, other_heads=nearby)
+            else:
+                out = None  # the error model below stands in for the selector: nothing to select from
         else:
             # The NPU answers later: the selector works on the frame the result came from (its
             # pose estimate and map heads), at that frame's capture time, so ages include latency.
