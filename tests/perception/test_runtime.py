@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from tlsim.perception.data import frame_window, load_image, read_stld
-from tlsim.perception.export import ALLOWED_OPS, check_onnx, export_onnx
+from tlsim.perception.export import ALLOWED_OPS, OPSET, check_onnx, export_onnx
 from tlsim.perception.model import VitlrConfig, build_model, save_model_dir
 from tlsim.perception.postprocess import Letterbox, decode, maps_to_queries, to_input
 from tlsim.perception.runtime import OnnxBackend, StreamingVitlr, TorchBackend, make_backend
@@ -167,3 +167,38 @@ def test_factory_names_missing_weights(tmp_path):
 
     with pytest.raises(TlsimError, match="no trained weights"):
         make_recognizer("vitlr5", "onnx", models_dir=tmp_path)
+
+
+def test_rknn_runs_the_spp_block_exactly_at_the_deployed_resolution(tmp_path):
+    """The SPP block, in float on the RKNN simulator, must compute what onnxruntime does.
+
+    rknn-toolkit2 2.5 rewrites a 13x13 max pool that is taller than its map (the deployed
+    640 x 384 input gives a 12 x 20 stride-32 map) into pieces that give other values (max abs
+    error ~2 on unit-normal inputs): the parallel 5/9/13 pools cost the nano backbone a feature
+    cosine of 0.82 on some frames, in float16, before any quantization. The cascade of 5x5 pools
+    (:class:`~tlsim.perception.model.SPPBottleneck`) it runs exactly.
+    """
+    import onnxruntime as ort
+    from rknn.api import RKNN
+
+    from tlsim.perception.model import SPPBottleneck
+    from tlsim.perception.rknn_build import TARGET, _quiet
+
+    cfg = VitlrConfig.nano(3)
+    torch.manual_seed(0)
+    spp = SPPBottleneck(16, 16).eval()
+    x = torch.randn(1, 16, cfg.input_h // 32, cfg.input_w // 32)
+    path = tmp_path / "spp.onnx"
+    torch.onnx.export(spp, (x,), str(path), input_names=["x"], output_names=["y"], opset_version=OPSET, dynamo=False)
+    ref = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"]).run(None, {"x": x.numpy()})[0]
+    with _quiet():
+        rk = RKNN(verbose=False)
+        rk.config(target_platform=TARGET, optimization_level=3)
+        assert rk.load_onnx(str(path)) == 0
+        assert rk.build(do_quantization=False) == 0
+        assert rk.init_runtime() == 0
+        try:
+            y = np.asarray(rk.inference(inputs=[x.numpy()], data_format="nchw")[0]).reshape(ref.shape)
+        finally:
+            rk.release()
+    assert np.abs(y - ref).max() < 0.05  # float16 rounding only

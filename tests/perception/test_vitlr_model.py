@@ -175,3 +175,17 @@ def test_init_from_inflates_a_single_frame_model_exactly():
         b5, l5 = dst(x.repeat(1, 5, 1, 1, 1))
     torch.testing.assert_close(b5, b1, atol=1e-5, rtol=1e-4)
     torch.testing.assert_close(l5, l1, atol=1e-4, rtol=1e-4)
+
+
+def test_spp_cascade_is_exactly_the_5_9_13_pools():
+    from tlsim.perception.model import SPPBottleneck
+
+    torch.manual_seed(0)
+    spp = SPPBottleneck(32, 32).eval()
+    x = torch.randn(2, 32, 12, 20)
+    with torch.no_grad():
+        h = spp.conv1(x)
+        parallel = spp.conv2(torch.cat([h] + [torch.nn.functional.max_pool2d(h, k, 1, k // 2) for k in (5, 9, 13)], 1))
+        assert torch.equal(spp(x), parallel)
+    with pytest.raises(ValueError, match="5, 9, 13"):
+        SPPBottleneck(32, 32, kernels=(5, 7))

@@ -53,6 +53,11 @@ class _Full(nn.Module):
         return self.model.temporal_head.forward_maps([self.model.backbone(f) for f in frames])
 
 
+#: Bumped when the exported graph changes for the same weights (cached ONNX files are redone).
+#: 2: the SPP pools as a cascade of 5x5 max pools (see :class:`~tlsim.perception.model.SPPBottleneck`).
+EXPORT_VERSION = 2
+
+
 def _export(module: nn.Module, args: tuple, path: Path, input_names, output_names) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")

@@ -277,18 +277,30 @@ class CSPLayer(nn.Module):
 
 
 class SPPBottleneck(nn.Module):
-    """Spatial pyramid pooling with fixed MaxPool kernels 5, 9, 13 (stride 1)."""
+    """Spatial pyramid pooling with MaxPool kernels 5, 9, 13 (stride 1), computed as a cascade.
+
+    Three chained 5x5 max pools give exactly the 5, 9 and 13 pools (max pooling with implicit
+    -inf padding composes: 5 then 5 is 9, then 13), as YOLOv5's SPPF does. The cascade matters
+    on the NPU: rknn-toolkit2 2.5 rewrites a 13x13 pool that is larger than the 12 x 20 stride-32
+    map into pieces that do not reproduce it (cosine 0.97 against onnxruntime in float16, which
+    cost the whole backbone 0.82 on some frames); 5x5 pools it runs exactly.
+    """
 
     def __init__(self, cin: int, cout: int, kernels: Sequence[int] = (5, 9, 13)) -> None:
         super().__init__()
+        if any(k != 5 + 4 * i for i, k in enumerate(kernels)):
+            raise ValueError(f"SPP kernels {tuple(kernels)}: the cascade gives 5, 9, 13, ... only")
         hidden = cin // 2
         self.conv1 = BaseConv(cin, hidden, 1)
-        self.pools = nn.ModuleList([nn.MaxPool2d(k, 1, k // 2) for k in kernels])
+        self.n_pools = len(kernels)
+        self.pool = nn.MaxPool2d(5, 1, 2)
         self.conv2 = BaseConv(hidden * (len(kernels) + 1), cout, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        x = self.conv1(x)
-        return self.conv2(torch.cat([x] + [p(x) for p in self.pools], dim=1))
+        outs = [self.conv1(x)]
+        for _ in range(self.n_pools):
+            outs.append(self.pool(outs[-1]))
+        return self.conv2(torch.cat(outs, dim=1))
 
 
 class CSPDarknet(nn.Module):

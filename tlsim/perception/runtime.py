@@ -134,27 +134,29 @@ def ensure_onnx(model, model_dir: str | os.PathLike) -> Path:
     """``models/<name>/onnx/{backbone,head}.onnx``, exported now if missing or made from other weights.
 
     ``onnx/source.json`` records the SHA-256 of the ``weights.pt`` the files came from (file
-    times are no guide: a git checkout gives every file the same age).
+    times are no guide: a git checkout gives every file the same age) and the exporter's
+    :data:`~tlsim.perception.export.EXPORT_VERSION` (the graph can change with the same weights).
     """
     import hashlib
     import json
 
     from tlsim.fsutil import atomic_write_text
-    from tlsim.perception.export import export_onnx
+    from tlsim.perception.export import EXPORT_VERSION, export_onnx
     from tlsim.perception.model import WEIGHTS_FILE
 
     folder = onnx_dir(model_dir)
     weights = Path(model_dir) / WEIGHTS_FILE
     digest = hashlib.sha256(weights.read_bytes()).hexdigest() if weights.is_file() else ""
     source = folder / "source.json"
+    want = {"weights_sha256": digest, "export_version": EXPORT_VERSION}
     try:
-        recorded = json.loads(source.read_text(encoding="utf-8")).get("weights_sha256")
-    except (OSError, ValueError, AttributeError):
+        recorded = json.loads(source.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
         recorded = None
     files = [folder / "backbone.onnx", folder / "head.onnx"]
-    if recorded != digest or not all(f.is_file() for f in files):
+    if recorded != want or not all(f.is_file() for f in files):
         export_onnx(model, folder)
-        atomic_write_text(source, json.dumps({"weights_sha256": digest}) + "\n")
+        atomic_write_text(source, json.dumps(want) + "\n")
     return folder
 
 
