@@ -202,3 +202,51 @@ def test_rknn_runs_the_spp_block_exactly_at_the_deployed_resolution(tmp_path):
         finally:
             rk.release()
     assert np.abs(y - ref).max() < 0.05  # float16 rounding only
+
+
+def test_rknn_custom_hybrid_keeps_chosen_layers_in_float16(stld_root, model_dir):
+    """``fp16_through`` / ``head_fp16``: a real hybrid_quantization_step1/step2 build that tracks
+    float at least as well as plain INT8; the NPU model charges its float16 layers."""
+    from tlsim.perception import npu
+    from tlsim.perception.model import load_model_dir
+    from tlsim.perception.rknn_build import RknnBackend, RknnBuildError, fp16_nodes, fp16_spans
+    from tlsim.perception.runtime import ensure_onnx
+
+    model, _ = load_model_dir(model_dir)
+    folder = ensure_onnx(model, model_dir)
+    images = _clip_images(stld_root, 2)
+    lb = Letterbox.fit(images[0].shape[1], images[0].shape[0], model.cfg.input_w, model.cfg.input_h)
+    xs = [to_input(lb.apply(im))[None] for im in images]
+    ref = OnnxBackend(folder)
+
+    def cos(a, b):
+        a, b = np.concatenate([x.ravel() for x in a]), np.concatenate([x.ravel() for x in b])
+        return float(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)))
+
+    quant = {"fp16_through": "dark3", "head_fp16": "outputs"}
+    bb_spans, hd_spans = fp16_spans(folder / "backbone.onnx", quant), fp16_spans(folder / "head.onnx", quant)
+    assert bb_spans[0][0] == "frame" and "dark3" in bb_spans[0][1] and len(bb_spans) == 1
+    assert sorted(span[1] for span in hd_spans) == ["boxes", "logits"]
+    nodes = fp16_nodes(folder / "backbone.onnx", quant)
+    assert any(n.startswith("/darknet/dark2/") for n in nodes) and not any(n.startswith("/darknet/dark4/") for n in nodes)
+    assert any(n.startswith("/box_head/") for n in fp16_nodes(folder / "head.onnx", quant))
+    with pytest.raises(RknnBuildError, match="not a backbone stage"):
+        fp16_spans(folder / "backbone.onnx", {"fp16_through": "dark9"})
+    feats = [ref.backbone(xs[0])] * model.cfg.frames
+    plain = RknnBackend.build(model, model_dir)
+    hybrid = RknnBackend.build(model, model_dir, quant=quant)
+    try:
+        bf = [ref.backbone(x) for x in xs]
+        c_plain, c_hybrid = cos([plain.backbone(x) for x in xs], bf), cos([hybrid.backbone(x) for x in xs], bf)
+        assert c_hybrid >= c_plain - 1e-3 and c_hybrid > 0.99
+        want = ref.head(feats)
+        got = hybrid.head(feats)
+        assert [a.shape for a in got] == [a.shape for a in want]
+        # Float16 boxes: far finer than INT8's 1/256 steps of the normalised coordinates.
+        assert np.abs(got[0] - want[0]).max() < np.abs(plain.head(feats)[0] - want[0]).max() + 1e-6
+    finally:
+        plain.release()
+        hybrid.release()
+    est = lambda q: npu.estimate(folder, model.cfg.frames, "rv1126", quant=q)["ms"]  # noqa: E731
+    assert est({}) < est({"fp16_through": "stem"}) < est({"fp16_through": "dark2"}) < est({"fp16_through": "dark3"})
+    assert est({}) < est({"head_fp16": "outputs"})

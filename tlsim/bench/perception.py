@@ -38,6 +38,7 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
     from tlsim.perception.data import TargetPolicy, load_image, read_clips
     from tlsim.perception.evaluate import evaluate_stream
     from tlsim.perception.model import load_model_dir
+    from tlsim.perception.rknn_build import read_quant
     from tlsim.perception.runtime import StreamingVitlr, ensure_onnx, make_backend
 
     test = read_clips(data, "test")[:clips]
@@ -59,11 +60,14 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
         policy = TargetPolicy(**meta.get("policy", {}))
         onnx_dir = ensure_onnx(model, folder)
         entry["npu_ms"], entry["npu_fps"] = {}, {}
+        quant = read_quant(folder)
+        entry["quant"] = quant
         for chip in ("rv1126", "rv1126b"):
-            est = npu.estimate(onnx_dir, model.cfg.frames, chip)
+            est = npu.estimate(onnx_dir, model.cfg.frames, chip, quant=quant)
             entry["npu_ms"][chip] = round(est["ms"], 2)
             entry["npu_fps"][chip] = round(est["fps"], 1)
-        entry["npu_ms_full_model_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126", streaming=False)["ms"], 2)
+        entry["npu_ms_full_model_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126", streaming=False,
+                                                               quant=quant)["ms"], 2)
         entry["backend_ms"] = {}
         for backend in ("torch", "onnx", "rknn"):
             be = make_backend(backend, model, folder, threads=threads)

@@ -136,12 +136,23 @@ def check_onnx(model: Vitlr, folder: str | os.PathLike, seed: int = 0) -> dict:
     return out
 
 
+#: The deployment budget a quantization candidate must meet: mAP@0.5 within this many points of
+#: the float model, at this estimated RV1126 frame rate (the paper's 25 FPS).
+ACCURACY_POINTS = 1.0
+MIN_FPS_RV1126 = 25.0
+
+
 def select_quantization(model, model_dir, clips, policy, candidates, progress=print) -> tuple[dict, list]:
-    """Build the INT8 model with each candidate setting and keep the one whose mAP@0.5 on
-    ``clips`` is closest to the float ONNX model's -> (chosen settings, table rows)."""
+    """Build the INT8 model with each candidate setting and measure mAP@0.5 on ``clips`` against the
+    float ONNX model's -> (chosen settings, table rows).
+
+    Of the candidates within :data:`ACCURACY_POINTS` of float at :data:`MIN_FPS_RV1126` or more
+    (hybrid builds cost NPU time), the fastest is chosen; if none is, the closest to float.
+    """
+    from tlsim.perception import npu
     from tlsim.perception.evaluate import evaluate_stream
-    from tlsim.perception.rknn_build import RknnBackend
-    from tlsim.perception.runtime import OnnxBackend, StreamingVitlr, ensure_onnx
+    from tlsim.perception.rknn_build import DEFAULT_QUANT, RknnBackend
+    from tlsim.perception.runtime import OnnxBackend, StreamingVitlr, ensure_onnx, onnx_dir
 
     ref_stream = StreamingVitlr(OnnxBackend(ensure_onnx(model, model_dir)), model.cfg, 0.01, 100)
     ref, _ = evaluate_stream(ref_stream, clips, policy)
@@ -153,14 +164,23 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
         backend = RknnBackend.build(model, model_dir, quant=quant)
         res, _ = evaluate_stream(StreamingVitlr(backend, model.cfg, 0.01, 100), clips, policy)
         backend.release()
-        label = quant["algorithm"] + (" + auto hybrid" if quant.get("auto_hybrid") else "")
+        label = quant["algorithm"] + (" + auto hybrid" if quant.get("auto_hybrid") else "") \
+            + (f" + fp16 through {quant['fp16_through']}" if quant.get("fp16_through") else "") \
+            + (" + fp16 head outputs" if quant.get("head_fp16") else "")
+        fps = npu.estimate(onnx_dir(model_dir), model.cfg.frames, "rv1126", quant=quant)["fps"]
         row = {"setting": label, **quant, "map50": res["map50"], "f1": res["f1"],
-               "delta_points": 100 * (res["map50"] - ref["map50"]), "seconds": time.perf_counter() - t0}
+               "delta_points": 100 * (res["map50"] - ref["map50"]), "npu_fps_rv1126": fps,
+               "seconds": time.perf_counter() - t0}
         rows.append(row)
-        progress(f"int8 {label}: mAP@0.5 {res['map50']:.4f} ({row['delta_points']:+.2f} points), {row['seconds']:.0f} s")
-        if best is None or abs(row["delta_points"]) < abs(best["delta_points"]) - 0.05:
+        progress(f"int8 {label}: mAP@0.5 {res['map50']:.4f} ({row['delta_points']:+.2f} points), "
+                 f"RV1126 {fps:.1f} FPS, {row['seconds']:.0f} s")
+        rows_ok = abs(row["delta_points"]) <= ACCURACY_POINTS and fps >= MIN_FPS_RV1126
+        best_ok = best is not None and abs(best["delta_points"]) <= ACCURACY_POINTS and best["npu_fps_rv1126"] >= MIN_FPS_RV1126
+        # Within the accuracy budget at the frame rate, the faster build wins; otherwise the closer one.
+        if best is None or (rows_ok and (not best_ok or fps > best["npu_fps_rv1126"])) or \
+                (not rows_ok and not best_ok and abs(row["delta_points"]) < abs(best["delta_points"]) - 0.05):
             best = row
-    return {k: best[k] for k in ("algorithm", "method", "auto_hybrid")}, rows
+    return {k: best.get(k, DEFAULT_QUANT[k]) for k in DEFAULT_QUANT}, rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -186,6 +206,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--clips", type=int, default=8, help="validation clips for the choice (default 8)")
     p.add_argument("--algorithms", default="normal,kl_divergence,mmse", help="candidate quantization algorithms")
     p.add_argument("--hybrid", action="store_true", help="also try rknn's automatic hybrid quantization")
+    p.add_argument("--fp16-through", default="", help="also try custom hybrid builds keeping the backbone in float16 "
+                   "from the frame through each of these stages, comma-separated (e.g. stem,dark2,dark3)")
+    p.add_argument("--head-fp16", action="store_true", help="try every candidate also with the head's box and state "
+                   "outputs in float16 (custom hybrid)")
     p.add_argument("--threads", type=int, default=2)
     args = p.parse_args(argv)
     try:
@@ -217,6 +241,10 @@ def main(argv: list[str] | None = None) -> int:
                      for a in args.algorithms.split(",") if a.strip()]
             if args.hybrid:
                 cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": True})
+            for stage in (x.strip() for x in args.fp16_through.split(",") if x.strip()):
+                cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": stage})
+            if args.head_fp16:
+                cands += [{**c, "head_fp16": "outputs"} for c in cands]
             t0 = _time.perf_counter()
             chosen, rows = select_quantization(model, args.model, clips, policy, cands)
             rdir = Path(args.model) / "rknn"

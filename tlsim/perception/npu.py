@@ -30,7 +30,10 @@ Assumptions, not fitted (documented because they move the estimate):
 * effective bandwidth: RV1126 3.2 GB/s (32-bit LPDDR3/DDR3 at a realistic 40 % of peak);
   RV1126B 4.8 GB/s (LPDDR4);
 * RV1126B compute = RV1126's x 1.5 (nominal 3.0 vs 2.0 TOPS), same per-layer cost. No published
-  RV1126B zoo figures were available here to calibrate on.
+  RV1126B zoo figures were available here to calibrate on;
+* layers kept in float16 by hybrid quantization (``quant.json``) multiply-accumulate at
+  ``FP16_MAC_RATIO = 0.25`` of the INT8 rate and move twice the bytes (Rockchip NPUs quote
+  INT16/FP16 throughput at a quarter of INT8).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ ANCHORS_RV1126_FPS = {"yolox_s": 15.7, "yolov5n": 53.2}
 #: Published GFLOPs at 640 x 640 (2 x MACs), to compare with our rebuilt graphs.
 ANCHORS_PUBLISHED_GFLOPS = {"yolox_s": 26.8, "yolov5n": 4.5}
 DEPTHWISE_EFFICIENCY = 0.25
+FP16_MAC_RATIO = 0.25
 ELEMENTWISE = frozenset({"Add", "Mul", "LayerNormalization", "Resize", "MaxPool", "Concat", "Transpose", "Sigmoid",
                          "Relu", "BatchNormalization"})
 #: Activations the NPU fuses into the preceding conv (no own pass over memory).
@@ -73,13 +77,17 @@ class Chip:
     t_op_s: float
     depthwise_efficiency: float = DEPTHWISE_EFFICIENCY
 
-    def layer_s(self, layer: Layer) -> float:
+    def layer_s(self, layer: Layer, fp16: bool = False) -> float:
+        """One layer's time [s]; ``fp16``: kept in float16 (hybrid quantization)."""
         rate = self.e_dense_macs * (self.depthwise_efficiency if layer.kind == "depthwise" else 1.0)
-        return max(layer.macs / rate if layer.macs else 0.0, layer.bytes / self.bandwidth_bps) + self.t_op_s
+        nbytes = layer.bytes
+        if fp16:
+            rate, nbytes = rate * FP16_MAC_RATIO, 2.0 * nbytes
+        return max(layer.macs / rate if layer.macs else 0.0, nbytes / self.bandwidth_bps) + self.t_op_s
 
-    def latency_s(self, layers) -> float:
-        """Estimated latency of one inference of ``layers`` [s]."""
-        return float(sum(self.layer_s(layer) for layer in layers))
+    def latency_s(self, layers, fp16=lambda name: False) -> float:
+        """Estimated latency of one inference of ``layers`` [s]; ``fp16(name)``: which run in float16."""
+        return float(sum(self.layer_s(layer, fp16(layer.name)) for layer in layers))
 
 
 BANDWIDTH_BPS = {"rv1126": 3.2e9, "rv1126b": 4.8e9}
@@ -253,18 +261,26 @@ def model_layers(onnx_dir: str | os.PathLike) -> dict[str, list]:
     return {"backbone": onnx_layers(onnx_dir / "backbone.onnx"), "head": onnx_layers(onnx_dir / "head.onnx")}
 
 
-def estimate(onnx_dir: str | os.PathLike, frames: int, chip: str = "rv1126", streaming: bool = True) -> dict:
+def estimate(onnx_dir: str | os.PathLike, frames: int, chip: str = "rv1126", streaming: bool = True,
+             quant: dict | None = None) -> dict:
     """Per-frame NPU latency of a ViTLR export on ``chip``.
 
     Streaming runs one backbone pass plus the head per frame (the other n - 1 frames' features
-    are cached); otherwise n backbone passes plus the head.
+    are cached); otherwise n backbone passes plus the head. ``quant``: the build's settings
+    (``models/<name>/rknn/quant.json``), whose hybrid float16 layers cost more.
 
     Returns:
         ``{"ms", "fps", "backbone_ms", "head_ms"}``.
     """
+    from tlsim.perception.rknn_build import fp16_nodes
+
     cal = calibrate()
     c = cal.chip(chip)
     parts = model_layers(onnx_dir)
-    bb, hd = c.latency_s(parts["backbone"]), c.latency_s(parts["head"])
+    onnx_dir = Path(onnx_dir)
+    bb_fp16 = fp16_nodes(onnx_dir / "backbone.onnx", quant or {})
+    hd_fp16 = fp16_nodes(onnx_dir / "head.onnx", quant or {})
+    bb = c.latency_s(parts["backbone"], bb_fp16.__contains__)
+    hd = c.latency_s(parts["head"], hd_fp16.__contains__)
     total = bb * (1 if streaming else frames) + hd
     return {"ms": 1e3 * total, "fps": 1.0 / total, "backbone_ms": 1e3 * bb, "head_ms": 1e3 * hd}

@@ -29,6 +29,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -37,7 +38,10 @@ from tlsim.errors import TlsimError
 TARGET = "rv1126b"
 CALIB_DIR = Path(__file__).resolve().parents[2] / "models" / "calib"
 QUANT_FILE = "quant.json"
-DEFAULT_QUANT = {"algorithm": "normal", "method": "channel", "auto_hybrid": False}
+DEFAULT_QUANT = {"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": "", "head_fp16": ""}
+#: Backbone stages, input first, that custom hybrid quantization can keep in float16: with
+#: ``fp16_through = "dark2"`` every layer from the frame through the end of dark2 runs in float16.
+FP16_STAGES = ("stem", "dark2", "dark3")
 ALGORITHMS = ("normal", "kl_divergence", "mmse")
 
 
@@ -156,25 +160,100 @@ def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> t
     return bb_txt, hd_txt
 
 
+def fp16_spans(onnx_path: Path, quant: dict) -> list[list[str]]:
+    """The ``[input, output]`` tensor-name pairs that custom hybrid quantization keeps in float16.
+
+    * backbone, ``fp16_through`` (a stage of :data:`FP16_STAGES`, or ''): from the frame through
+      the end of that stage;
+    * head, ``head_fp16`` (``"outputs"`` or ''): the last decoder norm and the box and state
+      heads, through the outputs. An INT8 output costs the boxes their precision: normalised
+      coordinates in 256 steps are 2.5 px at 640 px, as much as a distant light is wide.
+
+    A graph without the named part (the head has no backbone stages) gives no span for it.
+    """
+    through = quant.get("fp16_through", "")
+    head = quant.get("head_fp16", "")
+    if through and through not in FP16_STAGES:
+        raise RknnBuildError(f"fp16_through {through!r} is not a backbone stage", f"use one of {', '.join(FP16_STAGES)} or ''")
+    if head not in ("", "outputs"):
+        raise RknnBuildError(f"head_fp16 {head!r} is unknown", "use 'outputs' or ''")
+    if not through and not head:
+        return []
+    import onnx
+
+    graph = onnx.load(str(onnx_path), load_external_data=False).graph
+    spans = []
+    if through:
+        last = [n.output[0] for n in graph.node if n.name.startswith(f"/darknet/{through}/")]
+        if last:
+            spans.append([graph.input[0].name, last[-1]])
+    if head:
+        # From the last decoder layer's output, before its LayerNorm (rknn fuses the norm's
+        # transposes away, so their tensors cannot name a span), through both heads.
+        producer = {o: n for n in graph.node for o in n.output}
+        cls = next((n for n in graph.node if n.name.startswith("/cls_head/")), None)
+        if cls is not None:
+            t = cls.input[0]
+            while t in producer and producer[t].op_type in ("Transpose", "LayerNormalization"):
+                t = producer[t].input[0]
+            spans += [[t, out.name] for out in graph.output]
+    return spans
+
+
+def fp16_nodes(onnx_path: Path, quant: dict) -> set[str]:
+    """Names of the ONNX nodes inside :func:`fp16_spans` (after each span's input, up to its output)."""
+    spans = fp16_spans(onnx_path, quant)
+    if not spans:
+        return set()
+    import onnx
+
+    nodes = list(onnx.load(str(onnx_path), load_external_data=False).graph.node)
+    producer = {o: n for n in nodes for o in n.output}
+    inside: set[str] = set()
+    for start, end in spans:
+        # Ancestors of the end tensor, stopping at the start tensor.
+        stack, seen = [end], set()
+        while stack:
+            t = stack.pop()
+            n = producer.get(t)
+            if t == start or n is None or n.name in seen:
+                continue
+            seen.add(n.name)
+            stack.extend(n.input)
+        inside |= seen
+    return inside
+
+
 def build_rknn(onnx_path: Path, dataset: Path, quant: dict, quiet: bool = True):
-    """load_onnx + INT8 build + simulator init_runtime -> the RKNN object."""
+    """load_onnx + INT8 build (custom hybrid: step 1 and 2) + simulator init_runtime -> the RKNN object."""
     from rknn.api import RKNN
 
+    spans = fp16_spans(onnx_path, quant)
+    hint = ("re-export the ONNX files (python -m tlsim.perception.export --model ...) "
+            "and check rknn-toolkit2==2.5.0 with onnx 1.18 / protobuf 4.25")
     with _quiet(quiet):
         rk = RKNN(verbose=False)
         rk.config(target_platform=TARGET, quantized_dtype="w8a8", quantized_algorithm=quant["algorithm"],
                   quantized_method=quant["method"], optimization_level=3)
-        steps = (("load_onnx", lambda: rk.load_onnx(str(onnx_path))),
-                 ("build", lambda: rk.build(do_quantization=True, dataset=str(dataset),
-                                            auto_hybrid=bool(quant["auto_hybrid"]))),
-                 ("init_runtime", lambda: rk.init_runtime()))
-        for name, step in steps:
-            ret = step()
+
+        def check(name, ret):
             if ret != 0:
                 rk.release()
-                raise RknnBuildError(f"rknn-toolkit2 {name} failed for {onnx_path} (code {ret})",
-                                     "re-export the ONNX files (python -m tlsim.perception.export --model ...) "
-                                     "and check rknn-toolkit2==2.5.0 with onnx 1.18 / protobuf 4.25")
+                raise RknnBuildError(f"rknn-toolkit2 {name} failed for {onnx_path} (code {ret})", hint)
+
+        check("load_onnx", rk.load_onnx(str(onnx_path)))
+        if not spans:
+            check("build", rk.build(do_quantization=True, dataset=str(dataset), auto_hybrid=bool(quant["auto_hybrid"])))
+        else:
+            # Custom hybrid quantization writes its intermediate files into the working directory.
+            with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
+                check("hybrid_quantization_step1", rk.hybrid_quantization_step1(dataset=str(dataset), custom_hybrid=spans))
+                rk.release()
+                rk = RKNN(verbose=False)
+                stem = onnx_path.stem
+                check("hybrid_quantization_step2", rk.hybrid_quantization_step2(
+                    model_input=f"{stem}.model", data_input=f"{stem}.data", model_quantization_cfg=f"{stem}.quantization.cfg"))
+        check("init_runtime", rk.init_runtime())
     return rk
 
 

@@ -73,9 +73,11 @@ class VitlrRecognizer:
     def npu_latency_s(self, chip: str = "rv1126") -> float:
         """The NPU timing model's per-frame (streaming) latency of this model on ``chip`` [s]."""
         from tlsim.perception import npu
+        from tlsim.perception.rknn_build import read_quant
         from tlsim.perception.runtime import ensure_onnx
 
-        return npu.estimate(ensure_onnx(self._model, self.model_dir), self.cfg.frames, chip)["ms"] / 1e3
+        quant = read_quant(self.model_dir)  # the deployed build's float16 layers cost more
+        return npu.estimate(ensure_onnx(self._model, self.model_dir), self.cfg.frames, chip, quant=quant)["ms"] / 1e3
 
 
 _STATE_OF = {"red": SignalState.RED, "yellow": SignalState.YELLOW, "red_yellow": SignalState.RED_YELLOW,
