@@ -35,9 +35,11 @@ sys.path.insert(0, str(ROOT))  # run as a script from anywhere
 # Env weights for training: a red run must cost more than the progress it buys within PPO's
 # horizon (gamma 0.995 ~ 13 s), a correct stop must pay for the waiting, and speeding must cost
 # more than the progress it adds (a first run without it drove at 25 m/s and could not stop).
-TRAIN_REWARD = {"progress": 0.05, "comfort": 0.02, "red_violation": 30.0, "amber_violation": 5.0, "collision": 30.0,
-                "false_stop": 2.0, "hard_brake": 0.2, "stopped_correctly": 3.0,
-                "speeding": 0.02}
+# The second policy doubled the progress weight (waiting 50 m short of the line must cost more
+# than the brake to reach it) and raised the correct-stop bonus, with 6x the budget.
+TRAIN_REWARD = {"progress": 0.1, "comfort": 0.02, "red_violation": 30.0, "amber_violation": 5.0, "collision": 30.0,
+                "false_stop": 2.0, "hard_brake": 0.2, "stopped_correctly": 5.0,
+                "speeding": 0.03}
 SCENE_EGO = {"ego": "scene"}
 RANDOM_EGO = {"ego": "random", "ego_depart_s": [0.0, 100.0], "traffic_density": 0.3}
 BASE = {"scene": "cross4", "perception": "noisy-oracle", "observation": {"type": "state"}}
@@ -59,6 +61,13 @@ def parse_args(argv=None):
     p.add_argument("--checkpoint-every", type=int, default=25_000, help="steps between checkpoints")
     p.add_argument("--max-minutes", type=float, default=None, help="stop training after this wall time (then export and evaluate)")
     p.add_argument("--eval-only", action="store_true", help="skip training; evaluate the policy in --out")
+    p.add_argument("--select-from", nargs="*", default=None, metavar="DIR",
+                   help="skip training; pick the best SB3 checkpoint (*.zip) in these folders on validation episodes "
+                        "(seeds from --select-seed, never the evaluation seeds), export it to --out, then evaluate")
+    p.add_argument("--select-seed", type=int, default=20_000, help="first validation seed for --select-from")
+    p.add_argument("--select-episodes", type=int, default=16, help="validation episodes per checkpoint")
+    p.add_argument("--continue-from", default=None, help="an SB3 checkpoint zip (e.g. runs/ppo_stop/final.zip) to keep training "
+                   "for --timesteps more steps (its step count and optimiser state carry on)")
     return p.parse_args(argv)
 
 
@@ -149,7 +158,39 @@ if args is not None:
     (runs / "checkpoints").mkdir(parents=True, exist_ok=True)
     train_info = {}
 
-    if not args.eval_only:
+    if args.select_from:
+        # 1b. Model selection: every checkpoint on validation episodes, safest first (red + amber
+        # violations + collisions), then the best mean score.
+        import glob
+        import tempfile
+
+        from stable_baselines3 import PPO
+
+        ckpts = sorted({p for d in args.select_from for p in glob.glob(str(Path(d) / "*.zip"))})
+        if not ckpts:
+            sys.exit(f"error: no checkpoint zips in {args.select_from}")
+        val = eval_episodes(args.select_episodes, args.select_seed, args.eval_time_limit)
+        table_rows, best = [], None
+        for ck in ckpts:
+            with tempfile.TemporaryDirectory() as tmp:
+                m = PPO.load(ck, device="cpu")
+                export_policy(m, Path(tmp), {"checkpoint": ck})
+                s_ = summarize(evaluate(load_agent(str(ROOT / "agents" / "ppo.py"), policy=tmp), val))
+            unsafe = s_["red_violations"] + s_["amber_violations"] + s_["collisions"]
+            row = {"checkpoint": ck, "timesteps": int(m.num_timesteps), "unsafe": unsafe, **s_}
+            table_rows.append(row)
+            print(f"select {Path(ck).name}: unsafe {unsafe}, score {s_['mean_score']:.3f}", flush=True)
+            if best is None or (unsafe, -s_["mean_score"]) < (best["unsafe"], -best["mean_score"]):
+                best = row
+        m = PPO.load(best["checkpoint"], device="cpu")
+        train_info = {"selected_checkpoint": best["checkpoint"], "timesteps": best["timesteps"],
+                      "selection": {"seeds": [args.select_seed, args.select_seed + args.select_episodes - 1],
+                                    "rule": "fewest red + amber violations + collisions, then best mean score",
+                                    "table": table_rows}}
+        export_policy(m, out, {"train_command": " ".join(["python", *sys.argv]), "seed": args.seed, **train_info})
+        print(f"selected {best['checkpoint']} ({best['timesteps']} steps)", flush=True)
+
+    if not args.eval_only and not args.select_from:
         from stable_baselines3 import PPO
         from stable_baselines3.common.callbacks import BaseCallback
         from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -160,10 +201,15 @@ if args is not None:
         venv.seed(args.seed)
 
         # 3. PPO: small MLP, unit action range (UnitAction maps it to [-6, 3] m/s^2).
-        model = PPO("MlpPolicy", venv, n_steps=args.n_steps, batch_size=min(128, args.n_steps * args.n_envs), n_epochs=10,
-                    learning_rate=3e-4, gamma=0.995, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0,
-                    policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": -1.0},
-                    seed=args.seed, device="cpu", verbose=0)
+        if args.continue_from:
+            model = PPO.load(args.continue_from, env=venv, device="cpu")
+            if model.n_steps != args.n_steps:
+                sys.exit(f"error: {args.continue_from} used --n-steps {model.n_steps}; pass the same to continue it")
+        else:
+            model = PPO("MlpPolicy", venv, n_steps=args.n_steps, batch_size=min(128, args.n_steps * args.n_envs), n_epochs=10,
+                        learning_rate=3e-4, gamma=0.995, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0,
+                        policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": -1.0},
+                        seed=args.seed, device="cpu", verbose=0)
 
         class Checkpoints(BaseCallback):
             """Atomic SB3 checkpoints every ``every`` steps, a progress line in the log, and the wall-time cap."""
@@ -171,6 +217,9 @@ if args is not None:
             def __init__(self, every: int, max_s: float | None) -> None:
                 super().__init__()
                 self.every, self.next, self.t0, self.max_s = every, every, time.perf_counter(), max_s
+
+            def _on_training_start(self) -> None:
+                self.next = self.num_timesteps + self.every  # a continued run starts past zero
 
             def _on_step(self) -> bool:
                 if self.max_s is not None and time.perf_counter() - self.t0 > self.max_s:
@@ -189,14 +238,17 @@ if args is not None:
 
         # 4. Train.
         t0 = time.perf_counter()
-        model.learn(total_timesteps=args.timesteps, callback=Checkpoints(args.checkpoint_every, None if args.max_minutes is None else 60.0 * args.max_minutes))
+        start = int(model.num_timesteps)
+        model.learn(total_timesteps=args.timesteps, reset_num_timesteps=not args.continue_from,
+                    callback=Checkpoints(args.checkpoint_every, None if args.max_minutes is None else 60.0 * args.max_minutes))
         train_s = time.perf_counter() - t0
         venv.close()
         tmp = runs / f".final.tmp.{os.getpid()}.zip"
         model.save(tmp)
         os.replace(tmp, runs / "final.zip")
-        train_info = {"timesteps": int(model.num_timesteps), "train_wall_s": round(train_s, 1),
-                      "steps_per_s": round(model.num_timesteps / train_s, 1)}
+        train_info = {"timesteps": int(model.num_timesteps), "continued_from": args.continue_from,
+                      "continued_at": start if args.continue_from else None, "train_wall_s": round(train_s, 1),
+                      "steps_per_s": round((model.num_timesteps - start) / train_s, 1)}
         print(f"trained {model.num_timesteps} steps in {train_s:.0f} s", flush=True)
 
         # 5. Export the deterministic actor (plain state_dict) and check it against SB3's predict.
