@@ -18,3 +18,36 @@ def test_regression_rule():
     assert lines[0].startswith("REGRESSION a: passed in baseline, now fail")
     assert lines[1] == "REGRESSION b: red_violations 1 -> 2"
     assert len(lines) == 2
+
+
+def test_committed_baseline_covers_every_case_and_holds_the_claims():
+    """The committed baseline (a full ``make suite`` run) against the issue's claims.
+
+    * every case has a run entry (no skips: the models are committed);
+    * ViTLR-3 with ``stop_line`` runs no red on any nominal case (clear day, no occluder);
+    * ViTLR-3 is no worse than ViTLR-1 in every condition group: on the cases both ran, no more
+      failures and no more red or amber violations.
+    """
+    from collections import defaultdict
+
+    from tlsim.suite.baseline import load_baseline
+    from tlsim.suite.case import load_cases
+    from tlsim.suite.runner import DEFAULT_CASES
+
+    base = load_baseline(DEFAULT_CASES / "baseline.json")
+    cases = {c.spec.name: c.spec for c in load_cases(DEFAULT_CASES)}
+    assert set(cases) <= set(base), f"no baseline entry for {sorted(set(cases) - set(base))}"
+    assert not [n for n in cases if base[n]["status"] == "skipped"]
+    nominal_v3 = [n for n, s in cases.items() if s.perception == "vitlr3" and s.agent == "stop_line" and s.group == "nominal"]
+    assert nominal_v3 and all(base[n]["red_violations"] == 0 for n in nominal_v3)
+    tally = defaultdict(lambda: {"vitlr1": [0, 0, 0], "vitlr3": [0, 0, 0]})
+    pairs = [(n, "vitlr1" + n[len("vitlr3"):]) for n in cases if n.startswith("vitlr3_")]
+    for n3, n1 in (p for p in pairs if p[1] in cases):
+        for name, perception in ((n3, "vitlr3"), (n1, "vitlr1")):
+            b, t = base[name], tally[cases[name].group][perception]
+            t[0] += b["status"] != "pass"
+            t[1] += b["red_violations"]
+            t[2] += b["amber_violations"]
+    assert len(tally) >= 4
+    for group, t in tally.items():
+        assert all(v3 <= v1 for v3, v1 in zip(t["vitlr3"], t["vitlr1"])), (group, t)

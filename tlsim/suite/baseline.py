@@ -1,6 +1,9 @@
 """The committed baseline and the regression rule.
 
-``baseline.json`` maps each case name to ``{"status", "red_violations", "amber_violations"}``.
+``baseline.json`` maps each case name to ``{"status", "red_violations", "amber_violations"}``,
+plus, for reading the baseline on its own (the matrix, the claims in the README), the case's
+``agent``, ``perception``, ``backend`` and ``group`` and its ``stopped_correctly``,
+``false_stops`` and ``selector_accuracy``.
 A regression is a case that passed in the baseline and now fails or errors, or whose red or amber
 violation count went up (except where the case passes and its ``expect`` asks for at least that
 many violations, as the signal-blind reference agents do: more of them is no regression). A case
@@ -33,10 +36,16 @@ def load_baseline(path: Optional[str | Path]) -> dict:
     return data["cases"]
 
 
+#: Kept for the record and the matrix; the regression rule reads only ``status`` and ``COUNTS``.
+RECORDED = ("stopped_correctly", "false_stops", "selector_accuracy")
+CASE_KEYS = ("agent", "perception", "backend", "group")
+
+
 def entry(result: dict) -> dict:
     """What the baseline keeps of one result."""
     m = result.get("metrics") or {}
-    return {"status": result["status"], **{k: m.get(k) for k in COUNTS}}
+    return {"status": result["status"], **{k: m.get(k) for k in COUNTS + RECORDED},
+            **{k: result.get(k) for k in CASE_KEYS}}
 
 
 def write_baseline(path: str | Path, results: list[dict], previous: dict) -> None:

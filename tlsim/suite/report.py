@@ -22,8 +22,13 @@ CELL_KEYS = (("red_violations", "R"), ("amber_violations", "A"), ("stopped_corre
 
 
 def matrix(results: list[dict]) -> dict:
-    """``{(agent, perception): {group: {"R","A","S","F","cases","skipped"}}}``."""
-    cells: dict = defaultdict(lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0}))
+    """``{(agent, perception): {group: {"R","A","S","F","cases","skipped","acc"}}}``.
+
+    ``acc`` is the mean selector accuracy over the cell's cases that have one (``None`` without
+    perception): where the counts tie, it separates recognizers.
+    """
+    cells: dict = defaultdict(lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0,
+                                                           "acc": None, "_acc": []}))
     for r in results:
         cell = cells[(r.get("agent", "?"), r.get("perception", "?"))][r.get("group", "nominal")]
         if r["status"] == "skipped" or not r.get("metrics"):
@@ -32,6 +37,10 @@ def matrix(results: list[dict]) -> dict:
         cell["cases"] += 1
         for key, short in CELL_KEYS:
             cell[short] += int(r["metrics"][key])
+        acc = r["metrics"].get("selector_accuracy")
+        if acc is not None:
+            cell["_acc"].append(float(acc))
+            cell["acc"] = sum(cell["_acc"]) / len(cell["_acc"])
     return cells
 
 
@@ -46,6 +55,8 @@ def _cell_text(c: dict | None) -> str:
     if c["cases"] == 0:
         return f"skipped ({c['skipped']})"
     text = " ".join(f"{s}{c[s]}" for _, s in CELL_KEYS) + f" /{c['cases']}"
+    if c.get("acc") is not None:
+        text += f" sel {c['acc']:.2f}"
     return text + (f" +{c['skipped']} skipped" if c["skipped"] else "")
 
 
@@ -86,7 +97,7 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
     lines = ["# tlsim regression suite", "",
              f"{meta['counts']}  ·  wall {meta['wall_s']:.0f} s  ·  backend {meta['backend']}  ·  baseline {meta['baseline'] or 'none'}", ""]
     lines += ["## Regressions", ""] + ([f"- {r}" for r in regressions] or ["none"]) + [""]
-    lines += ["## Matrix (R red violations, A amber violations, S correct stops, F false stops, /n cases)", ""]
+    lines += ["## Matrix (R red violations, A amber violations, S correct stops, F false stops, /n cases, sel mean selector accuracy)", ""]
     cells = matrix(results)
     lines.append("| agent | perception | " + " | ".join(GROUPS) + " |")
     lines.append("|---|---|" + "---|" * len(GROUPS))
@@ -116,7 +127,7 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
              f"<p>{e(meta['counts'])} · wall {meta['wall_s']:.0f} s · backend {e(meta['backend'])} · baseline {e(str(meta['baseline'] or 'none'))}</p>",
              "<h2>Regressions</h2>"]
     parts.append("<ul>" + "".join(f"<li class='reg'>{e(r)}</li>" for r in regressions) + "</ul>" if regressions else "<p>none</p>")
-    parts.append("<h2>Matrix</h2><p><small>R red violations, A amber violations, S correct stops, F false stops, /n cases run</small></p>")
+    parts.append("<h2>Matrix</h2><p><small>R red violations, A amber violations, S correct stops, F false stops, /n cases run, sel mean selector accuracy</small></p>")
     parts.append("<table><tr><th>agent</th><th>perception</th>" + "".join(f"<th>{g}</th>" for g in GROUPS) + "</tr>")
     for key in _rows(cells):
         parts.append(f"<tr><td>{e(key[0])}</td><td>{e(key[1])}</td>" + "".join(f"<td>{e(_cell_text(cells[key].get(g)))}</td>" for g in GROUPS) + "</tr>")
