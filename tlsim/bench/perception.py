@@ -68,6 +68,8 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
             entry["npu_fps"][chip] = round(est["fps"], 1)
         entry["npu_ms_full_model_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126", streaming=False,
                                                                quant=quant)["ms"], 2)
+        # All-INT8 figure too: the cache claim (ViTLR-5 vs ViTLR-3) compares like with like.
+        entry["npu_ms_all_int8_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126")["ms"], 2)
         entry["backend_ms"] = {}
         for backend in ("torch", "onnx", "rknn"):
             be = make_backend(backend, model, folder, threads=threads)
@@ -82,5 +84,6 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
         out["models"][name] = entry
     m = out["models"]
     if "npu_ms" in m.get("vitlr3", {}) and "npu_ms" in m.get("vitlr5", {}):
-        out["vitlr5_over_vitlr3_npu_cost"] = round(m["vitlr5"]["npu_ms"]["rv1126"] / m["vitlr3"]["npu_ms"]["rv1126"], 3)
+        out["vitlr5_over_vitlr3_npu_cost"] = round(m["vitlr5"]["npu_ms_all_int8_rv1126"] / m["vitlr3"]["npu_ms_all_int8_rv1126"], 3)
+        out["vitlr5_over_vitlr3_npu_cost_as_deployed"] = round(m["vitlr5"]["npu_ms"]["rv1126"] / m["vitlr3"]["npu_ms"]["rv1126"], 3)
     return out
