@@ -50,7 +50,8 @@ class RknnBuildError(TlsimError):
 
 
 def cache_root() -> Path:
-    return Path(os.environ.get("TLSIM_CACHE", Path.home() / ".cache" / "tlsim")) / "rknn"
+    # Absolute: the dataset files list these paths, and hybrid builds run in a temporary directory.
+    return (Path(os.environ.get("TLSIM_CACHE", Path.home() / ".cache" / "tlsim")) / "rknn").resolve()
 
 
 def read_quant(model_dir: str | os.PathLike) -> dict:
@@ -246,6 +247,7 @@ def build_rknn(onnx_path: Path, dataset: Path, quant: dict, quiet: bool = True):
             check("build", rk.build(do_quantization=True, dataset=str(dataset), auto_hybrid=bool(quant["auto_hybrid"])))
         else:
             # Custom hybrid quantization writes its intermediate files into the working directory.
+            dataset = Path(dataset).resolve()  # the working directory changes below (a relative TLSIM_CACHE)
             with tempfile.TemporaryDirectory() as tmp, contextlib.chdir(tmp):
                 check("hybrid_quantization_step1", rk.hybrid_quantization_step1(dataset=str(dataset), custom_hybrid=spans))
                 rk.release()
