@@ -24,11 +24,11 @@ CELL_KEYS = (("red_violations", "R"), ("amber_violations", "A"), ("stopped_corre
 def matrix(results: list[dict]) -> dict:
     """``{(agent, perception): {group: {"R","A","S","F","cases","skipped","acc"}}}``.
 
-    ``acc`` is the mean selector accuracy over the cell's cases that have one (``None`` without
-    perception): where the counts tie, it separates recognizers.
+    ``acc`` lists the selector accuracies of the cell's cases that have one (none without
+    perception); the cell shows their mean: where the counts tie, it separates recognizers.
     """
     cells: dict = defaultdict(lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0,
-                                                           "acc": None, "_acc": []}))
+                                                           "acc": []}))
     for r in results:
         cell = cells[(r.get("agent", "?"), r.get("perception", "?"))][r.get("group", "nominal")]
         if r["status"] == "skipped" or not r.get("metrics"):
@@ -39,8 +39,7 @@ def matrix(results: list[dict]) -> dict:
             cell[short] += int(r["metrics"][key])
         acc = r["metrics"].get("selector_accuracy")
         if acc is not None:
-            cell["_acc"].append(float(acc))
-            cell["acc"] = sum(cell["_acc"]) / len(cell["_acc"])
+            cell["acc"].append(float(acc))
     return cells
 
 
@@ -55,8 +54,8 @@ def _cell_text(c: dict | None) -> str:
     if c["cases"] == 0:
         return f"skipped ({c['skipped']})"
     text = " ".join(f"{s}{c[s]}" for _, s in CELL_KEYS) + f" /{c['cases']}"
-    if c.get("acc") is not None:
-        text += f" sel {c['acc']:.2f}"
+    if c["acc"]:
+        text += f" sel {sum(c['acc']) / len(c['acc']):.2f}"
     return text + (f" +{c['skipped']} skipped" if c["skipped"] else "")
 
 
