@@ -172,17 +172,28 @@ def fp16_spans(onnx_path: Path, quant: dict) -> list[list[str]]:
 
     A graph without the named part (the head has no backbone stages) gives no span for it.
     """
+    through, head = _fp16_settings(quant)
+    return _spans(_graph(onnx_path), through, head) if through or head else []
+
+
+def _fp16_settings(quant: dict) -> tuple[str, str]:
+    """``(fp16_through, head_fp16)`` of ``quant``, checked."""
     through = quant.get("fp16_through", "")
     head = quant.get("head_fp16", "")
     if through and through not in FP16_STAGES:
         raise RknnBuildError(f"fp16_through {through!r} is not a backbone stage", f"use one of {', '.join(FP16_STAGES)} or ''")
     if head not in ("", "outputs"):
         raise RknnBuildError(f"head_fp16 {head!r} is unknown", "use 'outputs' or ''")
-    if not through and not head:
-        return []
+    return through, head
+
+
+def _graph(onnx_path: Path):
     import onnx
 
-    graph = onnx.load(str(onnx_path), load_external_data=False).graph
+    return onnx.load(str(onnx_path), load_external_data=False).graph
+
+
+def _spans(graph, through: str, head: str) -> list[list[str]]:
     spans = []
     if through:
         last = [n.output[0] for n in graph.node if n.name.startswith(f"/darknet/{through}/")]
@@ -203,13 +214,12 @@ def fp16_spans(onnx_path: Path, quant: dict) -> list[list[str]]:
 
 def fp16_nodes(onnx_path: Path, quant: dict) -> set[str]:
     """Names of the ONNX nodes inside :func:`fp16_spans` (after each span's input, up to its output)."""
-    spans = fp16_spans(onnx_path, quant)
-    if not spans:
+    through, head = _fp16_settings(quant)
+    if not through and not head:
         return set()
-    import onnx
-
-    nodes = list(onnx.load(str(onnx_path), load_external_data=False).graph.node)
-    producer = {o: n for n in nodes for o in n.output}
+    graph = _graph(onnx_path)
+    spans = _spans(graph, through, head)
+    producer = {o: n for n in graph.node for o in n.output}
     inside: set[str] = set()
     for start, end in spans:
         # Ancestors of the end tensor, stopping at the start tensor.
