@@ -65,6 +65,33 @@ def test_dataset_sample_and_determinism(stld_root):
         assert ((b.boxes[:, 0] >= 0) & (b.boxes[:, 2] <= 96) & (b.boxes[:, 1] >= 0) & (b.boxes[:, 3] <= 64)).all()
 
 
+def test_balance_oversamples_rare_states(stld_root):
+    clips = read_stld(stld_root, "train")[:3]  # red 8, yellow 16, green 16, off 8 target lights
+    plain = VitlrDataset(clips, 3, (160, 96))
+    counts = plain.state_counts()
+    assert counts.sum() == sum(len(make_targets(f, TargetPolicy(), "4").labels) for c in clips for f in c.frames)
+    assert np.array_equal(plain.state_weights, np.ones(4)) and np.array_equal(plain.sample_weights(), np.ones(len(plain)))
+    bal = VitlrDataset(clips, 3, (160, 96), balance=1.0)
+    present = counts > 0
+    # weight x count is the same for every present state at power 1: each state gets an equal share
+    assert np.allclose((bal.state_weights * counts)[present], counts.max())
+    assert np.allclose(bal.state_weights, [2.0, 1.0, 1.0, 2.0])
+    w = bal.sample_weights()
+    labels = [make_targets(clips[ci].frames[t], TargetPolicy(), "4").labels for ci, t in bal.index]
+    rare = np.array([bool(np.isin(lab, [0, 3]).any()) for lab in labels])  # holds a red or an off light
+    assert rare.any() and (~rare).any()
+    assert (w[rare] == 2.0).all() and (w[~rare] == 1.0).all()
+    # the crop centres on the rare light more often: red/off heads end up in the crop more
+    crop = AugmentConfig(crop_w=40, crop_h=40, crop_on_light_prob=1.0, scale_min=1, scale_max=1)
+    def rare_share(ds):
+        kept = np.concatenate([ds[i].labels for i in range(len(ds))])
+        return np.isin(kept, [0, 3]).mean()
+    assert rare_share(VitlrDataset(clips, 3, (160, 96), augment=crop, balance=1.0)) > \
+        rare_share(VitlrDataset(clips, 3, (160, 96), augment=crop))
+    with pytest.raises(DatasetError, match="balance"):
+        VitlrDataset(clips, 3, (160, 96), balance=-1.0)
+
+
 def test_flip_swaps_arrows(stld_root):
     clips = read_stld(stld_root, "train")
     base = dict(brightness_ev=0, contrast=0, saturation=0, noise_std_dn=0, scale_min=1, scale_max=1, crop_w=0, crop_h=0)

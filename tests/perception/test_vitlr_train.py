@@ -42,11 +42,12 @@ def _weights(path):
 
 
 def test_train_resume_is_exact(stld_root, tmp_path):
-    assert train_cli.main(_args(stld_root, tmp_path / "straight", "--max-steps", "6", "--crop", "96x64")) == 0
-    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "3", "--crop", "96x64")) == 0
+    opts = ("--crop", "96x64", "--balance", "0.5")  # the weighted sampler must resume exactly too
+    assert train_cli.main(_args(stld_root, tmp_path / "straight", "--max-steps", "6", *opts)) == 0
+    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "3", *opts)) == 0
     ck = _weights(tmp_path / "split" / "last.pt")
     assert (ck["epoch"], ck["step_in_epoch"], ck["global_step"]) == (0, 3, 3)
-    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "6", "--crop", "96x64", "--resume")) == 0
+    assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "6", *opts, "--resume")) == 0
     a, b = _weights(tmp_path / "straight" / "last.pt"), _weights(tmp_path / "split" / "last.pt")
     assert a["global_step"] == b["global_step"] == 6
     for k in a["model"]:

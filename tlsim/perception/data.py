@@ -454,7 +454,7 @@ class VitlrDataset:
 
     def __init__(self, clips: Sequence[Clip], frames: int, input_size: tuple[int, int], state_set: str = "4",
                  policy: TargetPolicy = TargetPolicy(), augment: AugmentConfig = AugmentConfig(enabled=False),
-                 seed: int = 0, frame_stride: int = 1) -> None:
+                 seed: int = 0, frame_stride: int = 1, balance: float = 0.0) -> None:
         self.clips = list(clips)
         self.n = int(frames)
         self.input_size = (int(input_size[0]), int(input_size[1]))
@@ -465,6 +465,15 @@ class VitlrDataset:
         self.stride = int(frame_stride)
         self.epoch = 0
         self.index = [(ci, t) for ci, c in enumerate(self.clips) for t in range(len(c.frames))]
+        self.balance = float(balance)
+        if self.balance < 0:
+            raise DatasetError(f"balance {balance} is negative", "pass 0 (uniform) or a positive power such as 0.5")
+        self._frame_labels: list | None = None
+        #: Per-state weight (n_max / n_state) ** balance: all ones when balance is 0.
+        self.state_weights = np.ones(len(STATE_SETS[state_set]))
+        if self.balance > 0:
+            counts = self.state_counts().astype(np.float64)
+            self.state_weights = np.where(counts > 0, (counts.max() / np.maximum(counts, 1.0)) ** self.balance, 0.0)
         if augment.enabled and augment.crop_w and augment.crop_h:
             if augment.crop_w > self.input_size[0] or augment.crop_h > self.input_size[1]:
                 raise DatasetError(f"crop {augment.crop_w}x{augment.crop_h} is larger than the input "
@@ -472,6 +481,25 @@ class VitlrDataset:
 
     def __len__(self) -> int:
         return len(self.index)
+
+    def _labels_per_frame(self) -> list:
+        if self._frame_labels is None:
+            self._frame_labels = [make_targets(self.clips[ci].frames[t], self.policy, self.state_set).labels
+                                  for ci, t in self.index]
+        return self._frame_labels
+
+    def state_counts(self) -> np.ndarray:
+        """Target lights per state index over every sample's frame t (the policy applied)."""
+        counts = np.zeros(len(STATE_SETS[self.state_set]), np.int64)
+        for labels in self._labels_per_frame():
+            np.add.at(counts, labels, 1)
+        return counts
+
+    def sample_weights(self) -> np.ndarray:
+        """Sampling weight per index: the largest :attr:`state_weights` among its target lights
+        (1 for a frame without any), so frames showing a rare state are drawn more often."""
+        return np.array([max(1.0, float(self.state_weights[lab].max())) if len(lab) else 1.0
+                         for lab in self._labels_per_frame()])
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
@@ -514,7 +542,11 @@ class VitlrDataset:
         lo_x, hi_x = min(0, sw - out_w), max(0, sw - out_w)
         lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
         if len(boxes) and rng.random() < a.crop_on_light_prob:
-            b = boxes[rng.integers(len(boxes))]
+            if self.balance > 0:  # centre the crop on rare states more often too
+                w = self.state_weights[labels] + 1e-9
+                b = boxes[rng.choice(len(boxes), p=w / w.sum())]
+            else:
+                b = boxes[rng.integers(len(boxes))]
             lo_x, hi_x = _clamp_range(b[2] - out_w, b[0], lo_x, hi_x)
             lo_y, hi_y = _clamp_range(b[3] - out_h, b[1], lo_y, hi_y)
         ox = int(np.floor(rng.uniform(lo_x, hi_x + 1e-6)))

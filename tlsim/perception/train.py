@@ -78,6 +78,9 @@ class TrainConfig:
     resume: bool = field(default=False, metadata={"help": "continue from <out>/last.pt"})
     init: str = field(default="", metadata={"help": "initialise from a trained model folder (e.g. models/vitlr1; "
                                                    "the temporal projection is inflated to n frames)"})
+    balance: float = field(default=0.0, metadata={"help": "oversample rare states: a frame is drawn with weight "
+                                                      "(n_max / n_state) ** balance of its rarest light, and crops centre "
+                                                      "on rare lights alike (0 = uniform, the old behaviour)"})
     schedule_steps: int = field(default=0, metadata={"help": "length of the cosine schedule in steps "
                                                              "(0 = epochs x steps per epoch)"})
 
@@ -95,7 +98,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format", "init")
+                 "data_format", "init", "balance")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -311,7 +314,8 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     if not train_clips:
         raise ConfigError(f"{cfg.data}: the train split is empty", "check the dataset's splits.json")
     ds = VitlrDataset(train_clips, mcfg.frames, (mcfg.input_w, mcfg.input_h), mcfg.state_set, policy, augment,
-                      seed=cfg.seed, frame_stride=mcfg.frame_stride)
+                      seed=cfg.seed, frame_stride=mcfg.frame_stride, balance=cfg.balance)
+    weights = ds.sample_weights() if cfg.balance > 0 else None
     steps_per_epoch = len(ds) // cfg.batch
     if steps_per_epoch < 1:
         raise ConfigError(f"{cfg.data}: {len(ds)} train frames is fewer than one batch of {cfg.batch}", "pass a smaller --batch")
@@ -345,6 +349,9 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
         print(f"resumed {last_path}: epoch {start_epoch}, step {global_step}", file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)
     eval_model = ema.model if ema is not None else model
+    if weights is not None:
+        print(f"balance {cfg.balance}: state weights {np.round(ds.state_weights, 2).tolist()} "
+              f"(target lights per state {ds.state_counts().tolist()})", file=sys.stderr)
     print(f"{mcfg.name}: {count_parameters(model) / 1e6:.2f} M parameters, {len(ds)} train frames, "
           f"{len(val_clips)} val clips, {steps_per_epoch} steps/epoch", file=sys.stderr)
 
@@ -369,7 +376,11 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     last_val = None
     for epoch in range(start_epoch, cfg.epochs):
         ds.set_epoch(epoch)
-        order = np.random.default_rng([cfg.seed, epoch, 7]).permutation(len(ds))[:steps_per_epoch * cfg.batch]
+        rng = np.random.default_rng([cfg.seed, epoch, 7])
+        if weights is None:
+            order = rng.permutation(len(ds))[:steps_per_epoch * cfg.batch]
+        else:  # with replacement: an epoch is as many draws as there are frames
+            order = rng.choice(len(ds), steps_per_epoch * cfg.batch, replace=True, p=weights / weights.sum())
         skip = start_step * cfg.batch if epoch == start_epoch else 0
         loader = torch.utils.data.DataLoader(ds, batch_size=cfg.batch, sampler=order[skip:].tolist(),
                                              collate_fn=collate, num_workers=cfg.workers, drop_last=True,
