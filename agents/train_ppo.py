@@ -68,12 +68,64 @@ def parse_args(argv=None):
     p.add_argument("--select-episodes", type=int, default=16, help="validation episodes per checkpoint")
     p.add_argument("--continue-from", default=None, help="an SB3 checkpoint zip (e.g. runs/ppo_stop/final.zip) to keep training "
                    "for --timesteps more steps (its step count and optimiser state carry on)")
+    p.add_argument("--bc-episodes", type=int, default=0, help="warm start: behaviour-clone --bc-expert on this many "
+                   "episodes per DAgger round before PPO (0 = PPO from scratch)")
+    p.add_argument("--bc-rounds", type=int, default=3, help="DAgger rounds (round 0: the expert drives; later: the clone)")
+    p.add_argument("--bc-epochs", type=int, default=30, help="supervised epochs over the demonstrations, per round")
+    p.add_argument("--bc-expert", default="stop_line", help="the planner to clone (a name or agents/*.py path)")
+    p.add_argument("--bc-seed", type=int, default=30_000, help="first seed of the demonstration episodes")
+    p.add_argument("--lr", type=float, default=3e-4, help="PPO learning rate")
+    p.add_argument("--log-std-init", type=float, default=-1.0, help="initial log std of PPO's Gaussian (unit action)")
     return p.parse_args(argv)
 
 
 def train_config(rank: int, time_limit_s: float) -> dict:
     return {**BASE, **(SCENE_EGO if rank % 2 == 0 else RANDOM_EGO), "reward": TRAIN_REWARD,
             "terminate_on_red": True, "time_limit_s": time_limit_s}
+
+
+def make_bc_env(time_limit_s: float):
+    """``rank -> env`` for the demonstrations: the training configs, in PPO's observation and action spaces."""
+    def make(rank: int):
+        import gymnasium as gym
+
+        import tlsim  # noqa: F401
+        from tlsim.envs.policy import PolicyFeatures, UnitAction
+
+        return UnitAction(PolicyFeatures(gym.make("tlsim/TrafficLight-v0", config=train_config(rank, time_limit_s))))
+    return make
+
+
+def behaviour_clone(policy, args, gamma: float) -> dict:
+    """DAgger warm start of an SB3 ``ActorCriticPolicy``'s actor (and critic) from ``args.bc_expert``, in
+    place; a summary per round."""
+    from tlsim.envs.imitation import Demonstrations, actor_fn, collect, fit_policy
+    from tlsim.planning import load_agent
+
+    expert = load_agent(args.bc_expert)
+    demos, rounds = Demonstrations(), []
+    for r in range(args.bc_rounds):
+        t0 = time.perf_counter()
+        episodes = [(i % 2, args.bc_seed + 1000 * r + i) for i in range(args.bc_episodes)]
+        new = collect(make_bc_env(args.train_time_limit), expert, episodes, gamma,
+                      learner=None if r == 0 else actor_fn(policy), round_index=r)
+        demos = demos.extend(new)
+        fit = fit_policy(policy, demos, epochs=args.bc_epochs, seed=args.seed + r,
+                         value_from_round=min(1, args.bc_rounds - 1))
+        ep = new.episodes
+        row = {"round": r, "driver": args.bc_expert if r == 0 else "clone", "episodes": len(ep),
+               "samples": int(len(new.actions)), "total_samples": int(len(demos.actions)),
+               "red_violations": int(sum(e["red_violations"] or 0 for e in ep)),
+               "collisions": int(sum(e["collisions"] or 0 for e in ep)),
+               "stopped_correctly": int(sum(e["stopped_correctly"] or 0 for e in ep)),
+               "mean_score": float(np.mean([e["score"] for e in ep if e["score"] is not None])),
+               "mean_return": float(np.mean([e["return"] for e in ep])), "fit": fit, "wall_s": round(time.perf_counter() - t0, 1)}
+        rounds.append(row)
+        print(f"bc round {r} ({row['driver']} drove): reds {row['red_violations']}, collisions {row['collisions']}, "
+              f"correct stops {row['stopped_correctly']}, score {row['mean_score']:.3f}; actor mse "
+              f"{fit['first']['actor_mse']:.4f} -> {fit['last']['actor_mse']:.4f} on {fit['samples']} samples", flush=True)
+    return {"expert": args.bc_expert, "episodes_per_round": args.bc_episodes, "rounds": rounds,
+            "seeds": [args.bc_seed, args.bc_seed + 1000 * (args.bc_rounds - 1) + args.bc_episodes - 1]}
 
 
 def make_train_env(rank: int, seed: int, time_limit_s: float):
@@ -195,7 +247,22 @@ if args is not None:
         from stable_baselines3.common.callbacks import BaseCallback
         from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-        # 2. Environments: one SUMO per process, so workers are processes.
+        # 2a. Warm start (optional): DAgger on a free-standing policy of PPO's architecture, before
+        # any training env exists (libsumo allows one simulation per process, and with one
+        # worker the training env lives in this process).
+        policy_kwargs = {"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": args.log_std_init}
+        bc_policy, bc_info = None, None
+        if args.bc_episodes and not args.continue_from:
+            from stable_baselines3.common.policies import ActorCriticPolicy
+
+            probe_env = make_bc_env(args.train_time_limit)(0)
+            spaces = probe_env.observation_space, probe_env.action_space
+            probe_env.close()
+            bc_policy = ActorCriticPolicy(*spaces, lambda _: args.lr, **policy_kwargs)
+            bc_info = behaviour_clone(bc_policy, args, gamma=0.995)
+            atomic_write_text(runs / "bc.json", json.dumps(bc_info, indent=1))
+
+        # 2b. Environments: one SUMO per process, so workers are processes.
         thunks = [make_train_env(r, args.seed, args.train_time_limit) for r in range(args.n_envs)]
         venv = SubprocVecEnv(thunks, start_method="spawn") if args.n_envs > 1 else DummyVecEnv(thunks)
         venv.seed(args.seed)
@@ -207,9 +274,16 @@ if args is not None:
                 sys.exit(f"error: {args.continue_from} used --n-steps {model.n_steps}; pass the same to continue it")
         else:
             model = PPO("MlpPolicy", venv, n_steps=args.n_steps, batch_size=min(128, args.n_steps * args.n_envs), n_epochs=10,
-                        learning_rate=3e-4, gamma=0.995, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0,
-                        policy_kwargs={"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "log_std_init": -1.0},
+                        learning_rate=args.lr, gamma=0.995, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0, policy_kwargs=policy_kwargs,
                         seed=args.seed, device="cpu", verbose=0)
+        if bc_policy is not None:
+            # 3b. The warm start goes in, and is saved as the step-0 checkpoint, so selection can
+            # tell what PPO's fine-tuning added (or took away).
+            model.policy.load_state_dict(bc_policy.state_dict())
+            path = runs / "checkpoints" / "ppo_0.zip"
+            tmp = path.with_name(f".{path.stem}.tmp.{os.getpid()}.zip")
+            model.save(tmp)
+            os.replace(tmp, path)
 
         class Checkpoints(BaseCallback):
             """Atomic SB3 checkpoints every ``every`` steps, a progress line in the log, and the wall-time cap."""
@@ -248,7 +322,8 @@ if args is not None:
         os.replace(tmp, runs / "final.zip")
         train_info = {"timesteps": int(model.num_timesteps), "continued_from": args.continue_from,
                       "continued_at": start if args.continue_from else None, "train_wall_s": round(train_s, 1),
-                      "steps_per_s": round((model.num_timesteps - start) / train_s, 1)}
+                      "steps_per_s": round((model.num_timesteps - start) / train_s, 1), "lr": args.lr,
+                      "log_std_init": args.log_std_init, "behaviour_cloning": bc_info}
         print(f"trained {model.num_timesteps} steps in {train_s:.0f} s", flush=True)
 
         # 5. Export the deterministic actor (plain state_dict) and check it against SB3's predict.
