@@ -46,3 +46,32 @@ def test_missing_policy_is_a_clear_error(tmp_path):
     with pytest.raises(TlsimError, match="agents/train_ppo.py"):
         load_agent("ppo", policy=str(tmp_path))
     assert issubclass(ConfigError, TlsimError)
+
+
+def _train_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "agents" / "train_ppo.py"
+    spec = importlib.util.spec_from_file_location("train_ppo", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)  # not __main__: defines its functions, trains nothing
+    return mod
+
+
+def test_committed_ppo_meets_its_stated_targets_and_reproduces():
+    import json
+    from pathlib import Path
+
+    report = json.loads((Path(__file__).resolve().parents[2] / "models" / "ppo_stop" / "eval.json").read_text())
+    s = report["summary"]
+    assert s["ppo"]["episodes"] == s["stop_line"]["episodes"] == s["ignore_lights"]["episodes"] >= 16
+    assert s["ppo"]["red_violations"] < s["ignore_lights"]["red_violations"]
+    assert s["ppo"]["mean_score"] >= s["stop_line"]["mean_score"] - 0.1  # the margin the card states
+    # the figures are this policy's: two of the evaluation episodes, driven again, give the same judge figures
+    script = _train_script()
+    episodes = script.eval_episodes(2, report["episodes"][0]["seed"], report["eval_time_limit_s"])
+    rows = script.evaluate(load_agent("ppo"), episodes)
+    for row, committed in zip(rows, report["per_episode"]["ppo"]):
+        for key in ("score", "red_violations", "stopped_correctly", "collisions"):
+            assert row[key] == pytest.approx(committed[key], abs=1e-9), key
