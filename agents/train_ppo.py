@@ -4,12 +4,16 @@ CleanRL style: one script, top to bottom. ``state`` observations, ``noisy-oracle
 cross4. Half the workers drive the scene's ego (it always meets red: the NS protected-left phase),
 half a random signalized approach departing at a seeded time in [0, 100] s at 0.3x traffic
 (every phase, with and without a queue). Reward shaping is done through the env's reward weights
-only (``TRAIN_REWARD``). At the end the exported policy (``--out``/policy.pt, driven by
+only (``TRAIN_REWARD``). With ``--bc-episodes`` the policy first clones ``stop_line`` by DAgger
+(``tlsim.envs.imitation``: actor to its actions, critic to the returns), saved as the step-0
+checkpoint, and PPO fine-tunes from there (PPO from scratch never found the stop 0-5 m before
+the line on cross4). At the end the exported policy (``--out``/policy.pt, driven by
 ``agents/ppo.py``, the same agent ``python -m tlsim.run --agent ppo`` loads) and the
 ``ignore_lights`` and ``stop_line`` agents are scored on the same seeded episodes; the figures go
 to ``--out``/eval.json and eval.md.
 
-    python agents/train_ppo.py --timesteps 200000 --seed 0 --n-envs 2 --out models/ppo_stop
+    python agents/train_ppo.py --bc-episodes 32 --timesteps 400000 --lr 1e-4 --log-std-init -1.6 \
+        --seed 0 --n-envs 2 --out /tmp/ppo --runs runs/ppo_bc     # models/ppo_stop/card.md has the exact commands
 
 Needs stable-baselines3 (the dev extra). Checkpoints (SB3 zips, written atomically) go to
 ``--runs``/checkpoints every ``--checkpoint-every`` steps. ``--eval-only`` skips training and
