@@ -160,6 +160,9 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
     progress(f"fp32 onnx: mAP@0.5 {ref['map50']:.4f} on {sum(len(c.frames) for c in clips)} frames")
     best = None
     for quant in candidates:
+        # Complete settings: RknnBackend.build fills missing keys from the model's saved quant.json,
+        # which would turn a plain INT8 candidate into the previous choice's hybrid build.
+        quant = {**DEFAULT_QUANT, **quant}
         t0 = time.perf_counter()
         backend = RknnBackend.build(model, model_dir, quant=quant)
         res, _ = evaluate_stream(StreamingVitlr(backend, model.cfg, 0.01, 100), clips, policy)

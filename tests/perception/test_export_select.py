@@ -1,0 +1,52 @@
+"""``export.select_quantization``: each candidate is built with exactly its own settings.
+
+The rknn builds and the evaluation are stubbed here (the real builds are covered in
+test_runtime.py); what is checked is the selection logic and what it asks the builder for.
+"""
+
+from __future__ import annotations
+
+import json
+import types
+
+import torch
+
+from tlsim.perception.model import VitlrConfig, build_model, save_model_dir
+
+
+def test_candidates_do_not_inherit_the_saved_choice(tmp_path, monkeypatch):
+    from tlsim.perception import evaluate, export, rknn_build, runtime
+
+    torch.manual_seed(0)
+    model = build_model(VitlrConfig.micro(3)).eval()
+    folder = tmp_path / "vitlr3"
+    save_model_dir(model, folder)
+    (folder / "rknn").mkdir()
+    # a previous measurement chose a hybrid build
+    (folder / "rknn" / "quant.json").write_text(json.dumps({"algorithm": "normal", "method": "channel", "auto_hybrid": False,
+                                                              "fp16_through": "dark3", "head_fp16": "outputs"}))
+    built = []
+
+    def fake_build(model_, model_dir, progress=None, quant=None, **kw):
+        full = {**rknn_build.read_quant(model_dir), **(quant or {})}  # what the real build does with quant
+        built.append(full)
+        return types.SimpleNamespace(quant=full, release=lambda: None, name="rknn")
+
+    # accuracy by setting: plain INT8 loses 3 points, the head in float16 0.5, the backbone in float16 nothing more
+    def fake_eval(stream, clips, policy, progress=False):
+        q = getattr(stream.backend, "quant", None)
+        m = 0.60 if q is None else 0.60 - (0.005 if q["head_fp16"] else 0.03)
+        return {"map50": m, "f1": m}, []
+
+    monkeypatch.setattr(rknn_build.RknnBackend, "build", classmethod(lambda cls, *a, **k: fake_build(*a, **k)))
+    monkeypatch.setattr(evaluate, "evaluate_stream", fake_eval)
+    monkeypatch.setattr(runtime, "StreamingVitlr", lambda backend, *a: types.SimpleNamespace(backend=backend))
+    cands = [{"algorithm": "normal", "method": "channel", "auto_hybrid": False},
+             {"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": "dark3"}]
+    cands += [{**c, "head_fp16": "outputs"} for c in cands]
+    chosen, rows = export.select_quantization(model, folder, [], None, cands, progress=lambda msg: None)
+    assert [(b["fp16_through"], b["head_fp16"]) for b in built] == [("", ""), ("dark3", ""), ("", "outputs"),
+                                                                    ("dark3", "outputs")]
+    assert [round(r["delta_points"], 2) for r in rows[1:]] == [-3.0, -3.0, -0.5, -0.5]
+    # within 1 point at >= 25 FPS the fastest wins: the head alone in float16, not the previous choice
+    assert (chosen["fp16_through"], chosen["head_fp16"]) == ("", "outputs")
