@@ -132,6 +132,13 @@ def behaviour_clone(policy, args, gamma: float) -> dict:
             "seeds": [args.bc_seed, args.bc_seed + 1000 * (args.bc_rounds - 1) + args.bc_episodes - 1]}
 
 
+def save_model(model, path: Path) -> None:
+    """Save an SB3 model to ``path`` (a .zip) atomically: written beside it, then renamed."""
+    tmp = path.with_name(f".{path.stem}.tmp.{os.getpid()}.zip")  # SB3 appends .zip to other names
+    model.save(tmp)
+    os.replace(tmp, path)
+
+
 def make_train_env(rank: int, seed: int, time_limit_s: float):
     def thunk():
         import gymnasium as gym
@@ -284,10 +291,7 @@ if args is not None:
             # 3b. The warm start goes in, and is saved as the step-0 checkpoint, so selection can
             # tell what PPO's fine-tuning added (or took away).
             model.policy.load_state_dict(bc_policy.state_dict())
-            path = runs / "checkpoints" / "ppo_0.zip"
-            tmp = path.with_name(f".{path.stem}.tmp.{os.getpid()}.zip")
-            model.save(tmp)
-            os.replace(tmp, path)
+            save_model(model, runs / "checkpoints" / "ppo_0.zip")
 
         class Checkpoints(BaseCallback):
             """Atomic SB3 checkpoints every ``every`` steps, a progress line in the log, and the wall-time cap."""
@@ -305,10 +309,7 @@ if args is not None:
                     return False
                 if self.num_timesteps >= self.next:
                     self.next += self.every
-                    path = runs / "checkpoints" / f"ppo_{self.num_timesteps}.zip"
-                    tmp = path.with_name(f".{path.stem}.tmp.{os.getpid()}.zip")  # SB3 appends .zip otherwise
-                    self.model.save(tmp)
-                    os.replace(tmp, path)
+                    save_model(self.model, runs / "checkpoints" / f"ppo_{self.num_timesteps}.zip")
                     ep = [e["r"] for e in self.model.ep_info_buffer]
                     print(f"{self.num_timesteps} steps  {time.perf_counter() - self.t0:.0f} s  "
                           f"ep return {np.mean(ep) if ep else float('nan'):.2f} over {len(ep)}", flush=True)
@@ -321,9 +322,7 @@ if args is not None:
                     callback=Checkpoints(args.checkpoint_every, None if args.max_minutes is None else 60.0 * args.max_minutes))
         train_s = time.perf_counter() - t0
         venv.close()
-        tmp = runs / f".final.tmp.{os.getpid()}.zip"
-        model.save(tmp)
-        os.replace(tmp, runs / "final.zip")
+        save_model(model, runs / "final.zip")
         train_info = {"timesteps": int(model.num_timesteps), "continued_from": args.continue_from,
                       "continued_at": start if args.continue_from else None, "train_wall_s": round(train_s, 1),
                       "steps_per_s": round((model.num_timesteps - start) / train_s, 1), "lr": args.lr,
