@@ -66,6 +66,9 @@ class TrainConfig:
     crop: str = field(default="auto", metadata={"help": "training crop WxH, 0 for full frames, auto = half the input "
                                                      "(320x192 at 640x384)"})
     past_grad: bool = field(default=False, metadata={"help": "backprop through the past frames' backbone too"})
+    channels_last: bool = field(default=True, metadata={"help": "train in the channels-last memory layout (same "
+                                                              "maths; faster depthwise convs on CPU, --no-channels-last "
+                                                              "for the old layout)"})
     min_visibility: float = field(default=0.2, metadata={"help": "target policy: least visibility of a GT light"})
     min_box_px: float = field(default=2.0, metadata={"help": "target policy: least box width/height [px]"})
     seed: int = field(default=0, metadata={"help": "seed of init, order and augmentation"})
@@ -330,6 +333,8 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
         src, _ = load_model_dir(cfg.init)
         skipped = init_from(model, src.state_dict(), src.cfg.frames)
         print(f"initialised from {cfg.init} ({src.cfg.name}); not taken: {skipped or 'none'}", file=sys.stderr)
+    if cfg.channels_last:
+        model = model.to(memory_format=torch.channels_last)
     model.train()
     criterion = VitlrLoss(loss_cfg, mcfg.num_states)
     opt = torch.optim.AdamW(param_groups(model, cfg.weight_decay), lr=cfg.lr, betas=(0.9, 0.999))
