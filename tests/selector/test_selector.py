@@ -54,18 +54,70 @@ def test_nothing_inside_the_circle_gives_no_selection(cross4_map):
 
 
 def test_arbiter_rules():
-    arb = TemporalArbiter(ArbiterConfig(hold_timeout_s=1.0, yellow_after_red_s=1.5, confirm_frames=2))
+    arb = TemporalArbiter(ArbiterConfig(hold_timeout_s=1.0, yellow_after_red_s=1.5, confirm_frames=2, green_confirm_s=1.0))
     assert arb.update(S.RED, 0.9, 0.0) == S.RED            # from UNKNOWN at once
     assert arb.update(S.YELLOW, 0.9, 0.5) == S.RED         # yellow straight after red stays red
     assert arb.update(None, 0.0, 1.2) == S.RED             # gap held
     assert arb.update(None, 0.0, 2.5) == S.UNKNOWN         # held too long
-    assert arb.update(S.GREEN, 0.9, 3.0) == S.GREEN
-    assert arb.update(S.RED, 0.9, 3.1) == S.GREEN          # one frame of red is flicker
-    assert arb.update(S.GREEN, 0.9, 3.2) == S.GREEN
-    assert arb.update(S.RED, 0.9, 3.3) == S.GREEN
-    assert arb.update(S.RED, 0.9, 3.4) == S.RED            # two frames confirm
-    assert arb.update(S.OFF, 0.0, 3.5) == S.RED            # off holds the colour
-    assert 0.0 < arb.confidence <= 1.0 and arb.age_s(3.5) == pytest.approx(0.1)
+    for t in (3.0, 3.2, 3.4, 3.6, 3.8):                    # green needs a second of evidence
+        assert arb.update(S.GREEN, 0.9, t) == S.UNKNOWN
+    assert arb.update(S.GREEN, 0.9, 4.0) == S.GREEN
+    assert arb.update(S.RED, 0.9, 4.1) == S.GREEN          # one frame of red is flicker
+    assert arb.update(S.GREEN, 0.9, 4.2) == S.GREEN
+    assert arb.update(S.RED, 0.9, 4.3) == S.GREEN
+    assert arb.update(S.RED, 0.9, 4.4) == S.RED            # two frames confirm
+    assert arb.update(S.OFF, 0.0, 4.5) == S.RED            # off holds the colour
+    assert 0.0 < arb.confidence <= 1.0 and arb.age_s(4.5) == pytest.approx(0.1)
+
+
+def test_arbiter_releases_a_stop_to_green_only_on_a_second_of_green():
+    arb = TemporalArbiter(ArbiterConfig(confirm_frames=2, green_confirm_s=1.0, green_max_gap_s=0.5))
+    assert arb.update(S.RED, 0.9, 0.0) == S.RED
+    # Half a second of GREEN (a misread 3 m before the line) does not release the stop.
+    for t in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
+        assert arb.update(S.GREEN, 0.9, t) == S.RED
+    # Another colour breaks the run: the second counts again from the next GREEN.
+    assert arb.update(S.RED, 0.9, 0.7) == S.RED
+    for t in (0.8, 1.0, 1.2, 1.4, 1.6):
+        assert arb.update(S.GREEN, 0.9, t) == S.RED
+    # Missed frames (None) and OFF inside the run do not break it ...
+    assert arb.update(None, 0.0, 1.7) == S.RED
+    assert arb.update(S.OFF, 0.0, 1.8) == S.RED
+    assert arb.update(S.GREEN, 0.9, 1.8) == S.GREEN   # 0.8 .. 1.8 s of GREEN
+    # ... but a gap longer than green_max_gap_s does.
+    arb.reset()
+    arb.update(S.RED, 0.9, 0.0)
+    assert arb.update(S.GREEN, 0.9, 0.2) == S.RED
+    assert arb.update(None, 0.0, 0.5) == S.RED
+    assert arb.update(S.GREEN, 0.9, 1.3) == S.RED     # 1.1 s after the first, but unseen for 1.1 s
+    for t in (1.7, 2.1):
+        assert arb.update(S.GREEN, 0.9, t) == S.RED
+    assert arb.update(S.GREEN, 0.9, 2.3) == S.GREEN   # 1.3 .. 2.3 s
+    # Stopping colours still switch on the short rule.
+    assert arb.update(S.YELLOW, 0.9, 2.4) == S.GREEN
+    assert arb.update(S.YELLOW, 0.9, 2.5) == S.YELLOW
+    # After a red, an UNKNOWN in between does not shorten the wait for GREEN ...
+    arb.reset()
+    arb.update(S.RED, 0.9, 0.0)
+    assert arb.update(None, 0.0, 2.5) == S.UNKNOWN
+    assert arb.update(S.GREEN, 0.9, 2.6) == S.UNKNOWN
+    assert arb.update(S.GREEN, 0.9, 2.7) == S.UNKNOWN
+    # ... but GREEN seen again after a gap in a GREEN (a truck hiding the head) returns at once.
+    arb.reset()
+    for t in (0.0, 0.4, 0.8, 1.0):
+        arb.update(S.GREEN, 0.9, t)
+    assert arb.state == S.GREEN
+    assert arb.update(None, 0.0, 3.5) == S.UNKNOWN
+    assert arb.update(S.GREEN, 0.9, 3.6) == S.GREEN
+    # Far from the governing head a false GREEN is recoverable: two frames switch, as before.
+    arb.reset()
+    arb.update(S.RED, 0.9, 0.0, head_distance_m=60.0)
+    assert arb.update(S.GREEN, 0.9, 0.1, head_distance_m=59.0) == S.RED
+    assert arb.update(S.GREEN, 0.9, 0.2, head_distance_m=58.0) == S.GREEN
+    arb.reset()
+    arb.update(S.RED, 0.9, 0.0, head_distance_m=12.0)
+    assert arb.update(S.GREEN, 0.9, 0.1, head_distance_m=11.0) == S.RED
+    assert arb.update(S.GREEN, 0.9, 0.2, head_distance_m=10.0) == S.RED
 
 
 @pytest.fixture(scope="module")

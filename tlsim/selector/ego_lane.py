@@ -24,7 +24,8 @@
    their spacing (at 150 m the arrow head is 3 px from the through head). Only when a cross has
    other crosses within half its radius and fewer detections than heads there is the pairing a
    guess; that head is not used in that frame (see :meth:`EgoLaneSelector._match`).
-5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time.
+5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time (it is told the
+   nearest governing head's depth: close to the line GREEN needs longer evidence).
 """
 
 from __future__ import annotations
@@ -145,7 +146,9 @@ class EgoLaneSelector:
         others = self.project([h for h in other_heads if h.id not in governing], est_pose)
         chosen = self._match(detections, projections, others)
         raw = chosen.state if chosen is not None else None
-        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s)
+        # Depth of the nearest governing head in front; None when none is (close to the line).
+        distance = min((p.depth_m for p in projections), default=None)
+        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s, distance)
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
 
     @staticmethod
