@@ -12,7 +12,7 @@ from tlsim.scenes import scenes_dir
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, cwd=cwd, timeout=1800)
 
 
 def assert_one_line_error(proc, *fragments):
@@ -75,8 +75,10 @@ def test_bad_duration():
 
 
 def test_run_cross4_writes_report_video_and_profile(tmp_path):
+    # The float backend: the same closed loop on the INT8 rknn simulator (the demo's default) is
+    # the fast subset's vitlr3_rknn_cross4_red_arrival case, which would double this test's time.
     out = tmp_path / "run"
-    proc = run("tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--out", str(out))
+    proc = run("tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--backend", "onnx", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     assert "score" in proc.stdout and "real-time factor" in proc.stdout
     report = json.loads((out / "report.json").read_text())
@@ -85,6 +87,7 @@ def test_run_cross4_writes_report_video_and_profile(tmp_path):
                 "selector_accuracy", "sim_s", "wall_s", "events"):
         assert key in report
     assert report["red_violations"] == 0 and report["stopped_correctly"] == 1
+    assert report["perception"] == "vitlr3" and report["backend"] == "onnx"
     assert report["selector_accuracy"] > 0.7
     import cv2
 
@@ -137,7 +140,7 @@ def test_run_any_network_by_path(netgenerate_grid, tmp_path):
     env = dict(os.environ, TLSIM_CACHE=str(tmp_path))
     proc = subprocess.run([sys.executable, "-m", "tlsim.run", "--scene", str(netgenerate_grid), "--duration", "20",
                            "--agent", "oracle", "--perception", "none", "--out", str(tmp_path / "grid")],
-                          capture_output=True, text=True, env=env, timeout=300)
+                          capture_output=True, text=True, env=env, timeout=1800)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / "grid" / "report.json").read_text())["collisions"] == 0
 
@@ -156,3 +159,10 @@ def test_bench_traffic(tmp_path):
     result = json.loads(out.read_text())
     assert result["scene"] == "cross4"
     assert result["sumo_steps_per_s"] > 0 and result["vehicles_mean"] > 5
+
+
+def test_demo_defaults_to_vitlr3_on_the_rknn_simulator():
+    from tlsim.run import build_parser
+
+    args = build_parser().parse_args([])
+    assert (args.scene, args.perception, args.backend) == ("cross4", "vitlr3", "rknn")

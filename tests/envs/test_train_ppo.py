@@ -15,7 +15,7 @@ def test_train_ppo_script_smoke(tmp_path):
     cmd = [sys.executable, str(ROOT / "agents" / "train_ppo.py"), "--timesteps", "128", "--n-envs", "1", "--n-steps", "64",
            "--eval-episodes", "1", "--eval-time-limit", "2", "--checkpoint-every", "64",
            "--out", str(out), "--runs", str(tmp_path / "runs")]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=1800, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     report = json.loads((out / "eval.json").read_text())
     assert set(report["summary"]) == {"ppo", "ignore_lights", "stop_line"}

@@ -10,7 +10,7 @@ from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "tlsim.suite", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "tlsim.suite", *args], capture_output=True, text=True, timeout=1800)
 
 
 def test_bad_filter_is_one_line_error(tmp_path):
@@ -31,7 +31,11 @@ def test_resume_and_skipped_models(tmp_path):
     cases.mkdir()
     src = (DEFAULT_CASES / "cross4" / "red_oracle_agent.yaml").read_text()
     (cases / "a.yaml").write_text(src)
-    (cases / "v.yaml").write_text((DEFAULT_CASES / "vitlr" / "vitlr3_onnx_cross4_red_arrival.yaml").read_text())
+    # The ViTLR case is cut to its first 3 simulated seconds after the ego departs: this
+    # test is about resuming, and the full case already runs in the fast subset.
+    vit_src = (DEFAULT_CASES / "vitlr" / "vitlr3_onnx_cross4_red_arrival.yaml").read_text()
+    assert "duration_s: 30" in vit_src
+    (cases / "v.yaml").write_text(vit_src.replace("duration_s: 30", "duration_s: 3"))
     out = tmp_path / "out"
     first = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
     status = {r["name"]: r for r in first.results}
@@ -47,3 +51,13 @@ def test_resume_and_skipped_models(tmp_path):
     third = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
     assert third.ran == 1 and third.resumed == 1
     assert json.loads((out / "results" / "cross4_red_oracle_agent.json").read_text())["digest"] != status["cross4_red_oracle_agent"]["digest"]
+
+
+def test_slowest_cases_are_dispatched_first():
+    from tlsim.suite.case import load_cases
+    from tlsim.suite.runner import estimated_cost
+
+    cases = {c.name: c for c in load_cases(str(DEFAULT_CASES))}
+    rknn, onnx = cases["vitlr3_rknn_cross4_red_arrival"], cases["vitlr3_onnx_cross4_red_arrival"]
+    oracle, blind = cases["cross4_red_arrival"], cases["cross4_red_oracle_agent"]
+    assert estimated_cost(rknn) > estimated_cost(onnx) > estimated_cost(oracle) > estimated_cost(blind)

@@ -52,6 +52,26 @@ def result_path(out: Path, name: str) -> Path:
     return out / "results" / f"{name}.json"
 
 
+#: Wall seconds per simulated second, roughly, by perception (and ViTLR backend), measured on
+#: the 2-core machine from suite runs. Only the order matters: it schedules the slow cases first.
+_COST_PER_SIM_S = {"none": 0.3, "oracle": 3.0, ("vitlr", "onnx"): 7.0, ("vitlr", "rknn"): 15.0}
+_DEFAULT_DURATION_S = 60.0
+
+
+def estimated_cost(case: Case) -> float:
+    """A relative wall-time estimate of one case [s], used to dispatch the longest cases first.
+
+    With cases handed out in file order, the slowest one (an rknn ViTLR case, whose INT8 build
+    alone takes about a minute) often started last and ran alone while the other workers idled.
+    """
+    spec = case.spec
+    if spec.perception.startswith("vitlr"):
+        rate = _COST_PER_SIM_S.get(("vitlr", spec.backend), _COST_PER_SIM_S[("vitlr", "rknn")])
+    else:
+        rate = _COST_PER_SIM_S.get(spec.perception, _COST_PER_SIM_S["oracle"])
+    return rate * (spec.duration_s or _DEFAULT_DURATION_S)
+
+
 def _previous(out: Path, case: Case) -> Optional[dict]:
     """A finished result of this exact case file, if an earlier run left one (errors are redone)."""
     path = result_path(out, case.name)
@@ -83,7 +103,9 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
         if prev is not None:
             results[c.name] = prev
         else:
-            todo.append((c.name, str(c.path)))
+            todo.append(c)
+    # Longest first (stable, so equal costs keep file order); results are still reported in case order.
+    todo = [(c.name, str(c.path)) for c in sorted(todo, key=estimated_cost, reverse=True)]
     resumed = len(results)
     say = (lambda *a: None) if opts.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     say(f"suite: {len(cases)} cases, {resumed} already done in {out}, running {len(todo)} on {opts.backend} with {opts.workers} workers")
