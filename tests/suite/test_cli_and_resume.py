@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -61,3 +62,52 @@ def test_slowest_cases_are_dispatched_first():
     rknn, onnx = cases["vitlr3_rknn_cross4_red_arrival"], cases["vitlr3_onnx_cross4_red_arrival"]
     oracle, blind = cases["cross4_red_arrival"], cases["cross4_red_oracle_agent"]
     assert estimated_cost(rknn) > estimated_cost(onnx) > estimated_cost(oracle) > estimated_cost(blind)
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def test_workers_exit_when_the_suite_is_killed(tmp_path):
+    import os
+    import signal
+    import time
+
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    (cases / "a.yaml").write_text((DEFAULT_CASES / "cross4" / "red_arrival.yaml").read_text())
+    proc = subprocess.Popen([sys.executable, "-m", "tlsim.suite", "--cases", str(cases), "--out", str(tmp_path / "out"),
+                             "--workers", "1", "--no-video"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        workers: list[int] = []
+        while not workers and time.monotonic() < deadline:
+            time.sleep(0.5)
+            workers = [k for k in _children(proc.pid)
+                       if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ")]
+        assert workers, "the suite started no worker"
+        time.sleep(3)  # let the worker run its initializer and start the case
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    def running(pid: int) -> bool:  # a zombie waiting for init to reap it has exited
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+        except OSError:
+            return False
+
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and any(running(w) for w in workers):
+        time.sleep(0.5)
+    alive = [w for w in workers if running(w)]
+    for w in alive:  # leave nothing behind if the check fails
+        os.kill(w, signal.SIGKILL)
+    assert not alive, "a suite worker outlived its killed parent"

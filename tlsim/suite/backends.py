@@ -19,6 +19,25 @@ def _crash_result(case_path: str, name: str, why: str) -> dict:
     return {"name": name, "file": case_path, "status": "error", "reasons": [why], "wall_s": 0.0}
 
 
+def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
+    """Pool initializer: end this worker when the suite process that spawned it is gone.
+
+    A killed suite (``kill``, a CI timeout) otherwise leaves its spawned workers finishing their
+    case for minutes, holding the cores that the next run needs.
+    """
+    import os
+    import threading
+    import time
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="tlsim-parent-watch", daemon=True).start()
+
+
 def run_inline(cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True) -> None:
     """Run ``cases`` one after another in this process (for debugging and for tests that patch code)."""
     from tlsim.suite.worker import run_case_file
@@ -31,6 +50,7 @@ def run_local(cases: Sequence[tuple[str, str]], out: str, workers: int, on_resul
               video_on_failure: bool = True) -> None:
     """Run ``cases`` (``(name, case_path)`` pairs) in ``workers`` spawned processes."""
     import multiprocessing as mp
+    import os
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
@@ -39,7 +59,8 @@ def run_local(cases: Sequence[tuple[str, str]], out: str, workers: int, on_resul
     pending = list(cases)
     while pending:
         # spawn, not fork: a forked child would inherit the parent's libsumo/pybullet state.
-        with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"),
+                                 initializer=_exit_with_parent, initargs=(os.getpid(),)) as pool:
             futures = {pool.submit(run_case_file, path, out, video_on_failure): (name, path) for name, path in pending}
             done: set = set()
             try:
