@@ -165,3 +165,22 @@ def test_one_detection_between_two_close_heads_is_not_guessed(tjunction_map):
     t = min(through, key=lambda h: min(abs(proj[a.id].uv[0] - proj[h.id].uv[0]) for a in arrow))
     out = sel.select([_det(proj[t.id].uv, S.GREEN, 1.0)], arrow, pose, 0.0, other_heads=through + arrow)
     assert out.raw_state is None
+
+
+def test_heads_seen_side_on_do_not_crowd_the_ego_head(tjunction_map):
+    # 24 m before the east approach's near pole, the south approach's heads on the same corner
+    # project a few px from the ego's through head, but face 90 deg away: they show no lamps and
+    # are never detected. Counting them made the ego's head look crowded, and its RED was dropped.
+    cam = Camera()
+    through, arrow, pose = _tjunction_east_approach(tjunction_map, 24.0)
+    sel = EgoLaneSelector(cam, [0.3, 0.2, 0.004, 0.004])
+    proj = {p.head_id: p for p in sel.project(through + arrow, pose)}
+    near = min(through, key=lambda h: proj[h.id].depth_m)
+    others = tjunction_map.heads_within(pose.x_m, pose.y_m, 400.0)
+    side_on = [p for p in sel.project([h for h in others if h.group_id.startswith("C/S_in")], pose)
+               if math.dist(p.uv, proj[near.id].uv) < 0.5 * proj[near.id].radius_px]
+    assert side_on, "the scene no longer puts a side-on head beside the ego's head: this test tests nothing"
+    near_arrow = min(arrow, key=lambda h: proj[h.id].depth_m)
+    dets = [_det(proj[near.id].uv, S.RED, 2.0), _det(proj[near_arrow.id].uv, S.GREEN, 2.0)]
+    out = sel.select(dets, through, pose, 0.0, other_heads=others)
+    assert out.raw_state == S.RED and out.chosen is dets[0]

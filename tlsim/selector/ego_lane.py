@@ -23,7 +23,11 @@
    together, so the assignment keeps the heads' left-right order even when the error exceeds
    their spacing (at 150 m the arrow head is 3 px from the through head). Only when a cross has
    other crosses within half its radius and fewer detections than heads there is the pairing a
-   guess; that head is not used in that frame (see :meth:`EgoLaneSelector._match`).
+   guess; that head is not used in that frame (see :meth:`EgoLaneSelector._match`). Heads
+   seen from the side or the back (a cross street's heads on the same corner pole) take no part:
+   they show no lamps, so no detection can belong to them, and counting them would make the
+   ego's head look crowded and drop it (on the T-junction's east approach the south heads project
+   onto the ego's near-side head from 60 m down to the line).
 5. :class:`~tlsim.selector.arbiter.TemporalArbiter` stabilises it over time (it is told the
    nearest governing head's depth: close to the line GREEN needs longer evidence).
 """
@@ -51,6 +55,9 @@ class SelectorConfig:
         k_sigma: radius in standard deviations.
         min_radius_px, max_radius_px: clip of the radius [px].
         head_height_sigma_m: uncertainty of the mapped head height [m].
+        other_facing_min_cos: a non-governing head counts only when the camera is within
+            ``acos`` of this (70 deg) of the direction its lamps face. The dataset labels heads
+            up to 60 deg off axis; the margin covers the pose estimate's yaw and position error.
         arbiter: temporal arbitration settings.
     """
 
@@ -58,6 +65,7 @@ class SelectorConfig:
     min_radius_px: float = 4.0
     max_radius_px: float = 90.0
     head_height_sigma_m: float = 0.2
+    other_facing_min_cos: float = 0.34
     arbiter: ArbiterConfig = field(default_factory=ArbiterConfig)
 
 
@@ -143,13 +151,22 @@ class EgoLaneSelector:
         """
         projections = self.project(heads, est_pose)
         governing = {h.id for h in heads}
-        others = self.project([h for h in other_heads if h.id not in governing], est_pose)
+        cam = self.camera.camera_position_world(est_pose)
+        others = self.project([h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose)
         chosen = self._match(detections, projections, others)
         raw = chosen.state if chosen is not None else None
         # Depth of the nearest governing head in front; None when none is (close to the line).
         distance = min((p.depth_m for p in projections), default=None)
         state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s, distance)
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
+
+    def _faces(self, head: SignalHead, cam_world: np.ndarray) -> bool:
+        """Whether ``head``'s lamps face the camera at ``cam_world`` (3,) [m] closely enough to be read."""
+        to_cam = np.asarray(cam_world[:2], float) - np.asarray(head.position[:2], float)
+        dist = float(np.hypot(*to_cam))
+        if dist < 1e-6:
+            return False
+        return (math.cos(head.yaw_rad) * to_cam[0] + math.sin(head.yaw_rad) * to_cam[1]) / dist >= self.config.other_facing_min_cos
 
     @staticmethod
     def _match(detections: Sequence[Detection], governing: Sequence[Projection], others: Sequence[Projection]) -> Optional[Detection]:
