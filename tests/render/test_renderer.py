@@ -91,6 +91,30 @@ def test_ground_truth_fields(cross4):
     assert not any(i.startswith("C/E_in") or i.startswith("C/W_in") for i in ids)
 
 
+def test_blinking_heads_are_labelled_by_what_the_camera_sees(cross4):
+    # SUMO's ``o`` flashes the yellow lamp at 1 Hz: lit for t mod 1 < 0.5 s. A lit flash is
+    # labelled yellow (a 3-frame window cannot tell it from steady yellow), a dark one off.
+    _, hdmap = cross4
+    day = Conditions(time_of_day_h=13.0, exposure=CALM, led_flicker=NO_FLICKER)
+    blink = {"C": "o" * 16}
+    lit, dark = (_render(hdmap, _approach_pose(-45.0), day, states=blink, t_s=t)[0] for t in (20.2, 20.7))
+    target = "C/S_in/0#0"
+    lit_l = {l.head_id: l for l in lit.lights}[target]
+    dark_l = {l.head_id: l for l in dark.lights}[target]
+    assert (lit_l.state, lit_l.state6) == ("yellow", "YELLOW")
+    assert (dark_l.state, dark_l.state6) == ("off", "OFF")
+    assert all(l.state == "yellow" for l in lit.lights) and all(l.state == "off" for l in dark.lights)
+
+    def yellow_px(frame, box):
+        u0, v0, u1, v1 = [int(round(c)) for c in box]
+        patch = frame.image.astype(int)[max(v0 - 1, 0):v1 + 2, max(u0 - 1, 0):u1 + 2].reshape(-1, 3)
+        r, g, b = patch[:, 0], patch[:, 1], patch[:, 2]
+        return int(np.sum((r > 120) & (g > 60) & (r > 1.5 * b) & (g > 1.5 * b)))
+
+    # the labels follow the pixels: the lit flash shows a yellow lamp, the dark one none
+    assert yellow_px(lit, lit_l.box) >= 3 and yellow_px(dark, dark_l.box) == 0
+
+
 def _mean(frames):
     return float(np.mean([f.image.mean() for f in frames]))
 

@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from tlsim.render.camera import Camera, Pose
+from tlsim.render.lamps import lit_lamps
 from tlsim.signals import SignalState
 
 #: tlsim state -> the NTLD 4-state training label.
@@ -130,6 +131,19 @@ def motion_blur_px(camera: Camera, uv: np.ndarray, depth_m: float, speed_mps: fl
     r = math.hypot(uv[0] - k.cx, uv[1] - k.cy)
     travel = speed_mps * exposure_s
     return r * travel / max(depth_m - travel, 0.5)
+
+
+def visible_state(sumo_char: str, t_s: float) -> SignalState:
+    """The state a camera sees for one SUMO link-state character at time ``t_s`` [s].
+
+    SUMO's state, except for blinking (``o``): YELLOW while the yellow lamp is lit and OFF
+    between flashes. A flash lasts 0.5 s, longer than a 3-frame window (0.13 s at 15 fps), so
+    labelling a lit lamp OFF gave the same pixels two labels (steady and flashing yellow look
+    alike). That the signal is out of service is a fact about time, not about one frame.
+    """
+    if sumo_char == "o":
+        return SignalState.YELLOW if lit_lamps(sumo_char, t_s)[1] else SignalState.OFF
+    return SignalState.from_sumo(sumo_char)
 
 
 def state_labels(state: SignalState) -> tuple[str, str]:

@@ -30,7 +30,6 @@ from tlsim.render.isp import ExposureSample, Isp, IspParams, sun_in_view
 from tlsim.render.lamps import LAMP_RGB, LENS_RGB, flicker_fraction, lamp_outline, lit_lamps
 from tlsim.render.world import build_layout
 from tlsim.scenes.schema import Conditions, Occluder
-from tlsim.signals import SignalState
 
 _SUPERSAMPLE = 4
 
@@ -164,7 +163,7 @@ class Renderer:
             if area == 0:
                 continue
             char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
-            state = SignalState.from_sumo(char)
+            state = gt.visible_state(char, t_s)
             s4, s6 = gt.state_labels(state)
             bw = float(view.box[2] - view.box[0])
             blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exp.exposure_s)
