@@ -92,6 +92,37 @@ def test_balance_oversamples_rare_states(stld_root):
         VitlrDataset(clips, 3, (160, 96), balance=-1.0)
 
 
+def test_near_weight_oversamples_near_lights(stld_root):
+    clips = read_stld(stld_root, "train")[:3]
+    for k, c in enumerate(clips):  # in the first two clips the head with the left arrow is near
+        for f in c.frames:
+            f.distance_m[:] = np.where((np.array(f.arrows) == "left") & (k < 2), 12.0, 80.0)
+    assert not VitlrDataset(clips, 3, (160, 96)).weighted
+    near_ds = VitlrDataset(clips, 3, (160, 96), near_weight=3.0, near_m=30.0)
+    assert near_ds.weighted
+    near = np.array([bool((clips[ci].frames[t].distance_m[make_targets(clips[ci].frames[t], TargetPolicy(), "4").index]
+                           < 30.0).any()) for ci, t in near_ds.index])
+    assert near.any() and (~near).any()
+    w = near_ds.sample_weights()
+    assert (w[near] == 3.0).all() and (w[~near] == 1.0).all()
+    # with balance too, a near light's weight is its state weight times the near weight
+    both = VitlrDataset(clips, 3, (160, 96), balance=1.0, near_weight=3.0, near_m=30.0)
+    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([True, False, False])),
+                       both.state_weights[[0, 1, 3]] * [3.0, 1.0, 1.0])
+    # the crop centres on the near light more often: it ends up in the crop more
+    crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
+
+    def near_share(ds):
+        kept = [a for i in range(len(ds)) for a in ds[i].arrows]
+        return np.mean([a == "left" for a in kept])
+
+    assert near_share(VitlrDataset(clips, 3, (160, 96), augment=crop, near_weight=5.0, near_m=30.0)) > \
+        near_share(VitlrDataset(clips, 3, (160, 96), augment=crop)) + 0.05
+    for bad in (dict(near_weight=0.5), dict(near_weight=float("nan")), dict(near_m=0.0)):
+        with pytest.raises(DatasetError, match="near"):
+            VitlrDataset(clips, 3, (160, 96), **bad)
+
+
 def test_flip_swaps_arrows(stld_root):
     clips = read_stld(stld_root, "train")
     base = dict(brightness_ev=0, contrast=0, saturation=0, noise_std_dn=0, scale_min=1, scale_max=1, crop_w=0, crop_h=0)

@@ -454,7 +454,8 @@ class VitlrDataset:
 
     def __init__(self, clips: Sequence[Clip], frames: int, input_size: tuple[int, int], state_set: str = "4",
                  policy: TargetPolicy = TargetPolicy(), augment: AugmentConfig = AugmentConfig(enabled=False),
-                 seed: int = 0, frame_stride: int = 1, balance: float = 0.0) -> None:
+                 seed: int = 0, frame_stride: int = 1, balance: float = 0.0, near_weight: float = 1.0,
+                 near_m: float = 20.0) -> None:
         self.clips = list(clips)
         self.n = int(frames)
         self.input_size = (int(input_size[0]), int(input_size[1]))
@@ -468,7 +469,14 @@ class VitlrDataset:
         self.balance = float(balance)
         if self.balance < 0:
             raise DatasetError(f"balance {balance} is negative", "pass 0 (uniform) or a positive power such as 0.5")
+        if not (near_weight >= 1.0 and near_m > 0):  # also rejects NaN
+            raise DatasetError(f"near weight {near_weight} / near distance {near_m} m out of range",
+                               "pass a near weight >= 1 (1 = off) and a distance > 0 m")
+        #: Lights nearer than ``near_m`` [m] weigh ``near_weight`` times more when drawing frames
+        #: and crop centres (they are a few % of the lights but govern the stop).
+        self.near_weight, self.near_m = float(near_weight), float(near_m)
         self._frame_labels: list | None = None
+        self._frame_near: list | None = None
         #: Per-state weight (n_max / n_state) ** balance: all ones when balance is 0.
         self.state_weights = np.ones(len(STATE_SETS[state_set]))
         if self.balance > 0:
@@ -495,11 +503,30 @@ class VitlrDataset:
             np.add.at(counts, labels, 1)
         return counts
 
+    def _near_per_frame(self) -> list:
+        if self._frame_near is None:
+            self._frame_near = []
+            for ci, t in self.index:
+                frame = self.clips[ci].frames[t]
+                d = frame.distance_m[make_targets(frame, self.policy, self.state_set).index]
+                self._frame_near.append(np.nan_to_num(d, nan=np.inf) < self.near_m)
+        return self._frame_near
+
+    def light_weights(self, labels: np.ndarray, near: np.ndarray) -> np.ndarray:
+        """Weight of each target light: its state weight, times :attr:`near_weight` when near."""
+        return self.state_weights[labels] * np.where(near, self.near_weight, 1.0)
+
     def sample_weights(self) -> np.ndarray:
-        """Sampling weight per index: the largest :attr:`state_weights` among its target lights
-        (1 for a frame without any), so frames showing a rare state are drawn more often."""
-        return np.array([max(1.0, float(self.state_weights[lab].max())) if len(lab) else 1.0
-                         for lab in self._labels_per_frame()])
+        """Sampling weight per index: the largest :meth:`light_weights` among its target lights
+        (1 for a frame without any), so frames showing a rare state or a near light are drawn
+        more often."""
+        return np.array([max(1.0, float(self.light_weights(lab, near).max())) if len(lab) else 1.0
+                         for lab, near in zip(self._labels_per_frame(), self._near_per_frame())])
+
+    @property
+    def weighted(self) -> bool:
+        """Whether frames are drawn by :meth:`sample_weights` rather than uniformly."""
+        return self.balance > 0 or self.near_weight > 1.0
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
@@ -522,14 +549,15 @@ class VitlrDataset:
         labels = tg.labels
         if self.augment.enabled:
             rng = np.random.default_rng([self.seed, self.epoch, i])
-            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows)
+            near = np.nan_to_num(clip.frames[t].distance_m[tg.index], nan=np.inf) < self.near_m
+            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, near)
             frames = np.stack(imgs).transpose(0, 3, 1, 2)
         else:
             frames = np.stack(imgs).astype(np.float32).transpose(0, 3, 1, 2) * np.float32(1 / 255)
         return Sample(np.ascontiguousarray(frames, dtype=np.float32), boxes.astype(np.float32).reshape(-1, 4),
                       labels.astype(np.int64), ignore.astype(np.float32).reshape(-1, 4), arrows, (ci, t))
 
-    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows):
+    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near=None):
         a = self.augment
         in_w, in_h = self.input_size
         out_w, out_h = self.output_size()
@@ -542,8 +570,9 @@ class VitlrDataset:
         lo_x, hi_x = min(0, sw - out_w), max(0, sw - out_w)
         lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
         if len(boxes) and rng.random() < a.crop_on_light_prob:
-            if self.balance > 0:  # centre the crop on rare states more often too
-                w = self.state_weights[labels] + 1e-9
+            if self.weighted:  # centre the crop on rare states and near lights more often too
+                near = np.zeros(len(labels), bool) if near is None else near
+                w = self.light_weights(labels, near) + 1e-9
                 b = boxes[rng.choice(len(boxes), p=w / w.sum())]
             else:
                 b = boxes[rng.integers(len(boxes))]

@@ -84,6 +84,10 @@ class TrainConfig:
     balance: float = field(default=0.0, metadata={"help": "oversample rare states: a frame is drawn with weight "
                                                       "(n_max / n_state) ** balance of its rarest light, and crops centre "
                                                       "on rare lights alike (0 = uniform, the old behaviour)"})
+    near_weight: float = field(default=1.0, metadata={"help": "oversample near lights: a frame with a light nearer "
+                                                          "than --near-m is drawn with this weight (times its state "
+                                                          "weight), and crops centre on near lights alike (1 = off)"})
+    near_m: float = field(default=20.0, metadata={"help": "the distance under which --near-weight applies [m]"})
     schedule_steps: int = field(default=0, metadata={"help": "length of the cosine schedule in steps "
                                                              "(0 = epochs x steps per epoch)"})
 
@@ -101,7 +105,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format", "init", "balance")
+                 "data_format", "init", "balance", "near_weight", "near_m")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -317,8 +321,9 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     if not train_clips:
         raise ConfigError(f"{cfg.data}: the train split is empty", "check the dataset's splits.json")
     ds = VitlrDataset(train_clips, mcfg.frames, (mcfg.input_w, mcfg.input_h), mcfg.state_set, policy, augment,
-                      seed=cfg.seed, frame_stride=mcfg.frame_stride, balance=cfg.balance)
-    weights = ds.sample_weights() if cfg.balance > 0 else None
+                      seed=cfg.seed, frame_stride=mcfg.frame_stride, balance=cfg.balance,
+                      near_weight=cfg.near_weight, near_m=cfg.near_m)
+    weights = ds.sample_weights() if ds.weighted else None
     steps_per_epoch = len(ds) // cfg.batch
     if steps_per_epoch < 1:
         raise ConfigError(f"{cfg.data}: {len(ds)} train frames is fewer than one batch of {cfg.batch}", "pass a smaller --batch")
@@ -356,7 +361,8 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     eval_model = ema.model if ema is not None else model
     if weights is not None:
         print(f"balance {cfg.balance}: state weights {np.round(ds.state_weights, 2).tolist()} "
-              f"(target lights per state {ds.state_counts().tolist()})", file=sys.stderr)
+              f"(target lights per state {ds.state_counts().tolist()}); near weight {cfg.near_weight} "
+              f"under {cfg.near_m:g} m", file=sys.stderr)
     print(f"{mcfg.name}: {count_parameters(model) / 1e6:.2f} M parameters, {len(ds)} train frames, "
           f"{len(val_clips)} val clips, {steps_per_epoch} steps/epoch", file=sys.stderr)
 
