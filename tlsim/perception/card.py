@@ -23,6 +23,7 @@ from tlsim.errors import TlsimError
 
 METRICS_FILE = "metrics.json"
 CARD_FILE = "card.md"
+EVAL_HEADER = "## Evaluation on the test split"
 
 
 def subset_clips(data: str, n: int) -> list[str]:
@@ -80,7 +81,7 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
         lines += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in log_rows]
         lines += [""]
     lines += ["## Data", "", dataset_card.strip().splitlines()[2] if dataset_card else "", "",
-              "## Evaluation on the test split", "", "```",
+              EVAL_HEADER, "", "```",
               f"python -m tlsim.perception.evaluate --model models/{name} --data data/stld --split test "
               f"--json out/eval/{name}.json", "```", "",
               f"{metrics['n_images']} frames, {metrics['n_gt']} labelled lights (visibility >= 0.2, >= 2 px).", "",
@@ -110,6 +111,17 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
     return "\n".join(lines)
 
 
+def refreshed_card(old: str, new: str, note: str = "") -> str:
+    """``old`` card text above its evaluation section, then ``new``'s evaluation section
+    (opened by ``note`` when given)."""
+    if EVAL_HEADER not in old:
+        raise TlsimError(f"the card has no '{EVAL_HEADER}' section to replace", "write the card afresh (without --keep-text)")
+    section = new[new.index(EVAL_HEADER) + len(EVAL_HEADER):]
+    if note:
+        section = "\n\n" + note.strip() + section
+    return old[:old.index(EVAL_HEADER)] + EVAL_HEADER + section
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tlsim.perception.card", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -120,6 +132,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--train-log", default="", help="the run's log.csv for the per-epoch table")
     p.add_argument("--note", default="", help="a paragraph for the top of the card (how it was trained, caveats)")
     p.add_argument("--history", action="append", default=[], help="an earlier command of the same run (repeatable, in order)")
+    p.add_argument("--keep-text", action="store_true",
+                   help="re-evaluation of an unchanged model: keep the card's text above the evaluation "
+                        "(note, training, data) and replace only the evaluation; --note then opens the evaluation")
     args = p.parse_args(argv)
     try:
         import csv
@@ -137,14 +152,19 @@ def main(argv: list[str] | None = None) -> int:
         sub = evaluate_clips(model_dir, args.data, ids)
         metrics["subset"] = {"clips": ids, "dataset_seed": seed, "frames_per_clip": len(labels["frames"]),
                              "map50": sub["map50"], "f1": sub["f1"], "precision": sub["precision"], "recall": sub["recall"]}
-        atomic_write_text(model_dir / METRICS_FILE, json.dumps(metrics, indent=1) + "\n")
         rows = []
         if args.train_log and Path(args.train_log).is_file():
             with open(args.train_log, newline="") as fh:
                 rows = list(csv.DictReader(fh))
         name = config["model"]["name"]
-        atomic_write_text(model_dir / CARD_FILE, card_markdown(name, config, metrics, data_card, rows, args.note,
-                                                                   args.history))
+        if args.keep_text:
+            text = refreshed_card((model_dir / CARD_FILE).read_text(encoding="utf-8"),
+                                  card_markdown(name, config, metrics, data_card, rows, "", args.history), args.note)
+        else:
+            text = card_markdown(name, config, metrics, data_card, rows, args.note, args.history)
+        # metrics.json is written only once the card is known to be writable as well
+        atomic_write_text(model_dir / METRICS_FILE, json.dumps(metrics, indent=1) + "\n")
+        atomic_write_text(model_dir / CARD_FILE, text)
         print(f"{model_dir / METRICS_FILE}, {model_dir / CARD_FILE}: test mAP@0.5 {metrics['map50']:.4f}, "
               f"subset ({len(ids)} clips) {sub['map50']:.4f}")
     except (TlsimError, OSError, KeyError, ValueError) as err:
