@@ -123,7 +123,9 @@ def test_vitlr3_onnx_closed_loop_is_deterministic(cross4):
     from tlsim.recognition.factory import make_recognizer
 
     scene, hdmap = cross4
-    ego = replace(scene.spec.ego, depart_s=20.0)
+    # Start 86 m before the line so that the 8 s hold detections: from the arm's start the heads
+    # stay 170-280 m away, 1-2 px wide, and the current ViTLR-3 rightly reports none there.
+    ego = replace(scene.spec.ego, depart_s=20.0, depart_pos_m=200.0)
     runs = []
     for _ in range(2):
         loop = ClosedLoop(scene, hdmap, load_agent("stop_line"), make_recognizer("vitlr3", "onnx", threads=1), seed=0,
