@@ -475,8 +475,7 @@ class VitlrDataset:
         #: Lights nearer than ``near_m`` [m] weigh ``near_weight`` times more when drawing frames
         #: and crop centres (they are a few % of the lights but govern the stop).
         self.near_weight, self.near_m = float(near_weight), float(near_m)
-        self._frame_labels: list | None = None
-        self._frame_near: list | None = None
+        self._frame_targets: list | None = None
         #: Per-state weight (n_max / n_state) ** balance: all ones when balance is 0.
         self.state_weights = np.ones(len(STATE_SETS[state_set]))
         if self.balance > 0:
@@ -490,27 +489,26 @@ class VitlrDataset:
     def __len__(self) -> int:
         return len(self.index)
 
-    def _labels_per_frame(self) -> list:
-        if self._frame_labels is None:
-            self._frame_labels = [make_targets(self.clips[ci].frames[t], self.policy, self.state_set).labels
-                                  for ci, t in self.index]
-        return self._frame_labels
+    def _near(self, frame: FrameLabels, index: np.ndarray) -> np.ndarray:
+        """Which of ``frame``'s lights ``index`` are nearer than :attr:`near_m` (unknown distance: no)."""
+        return np.nan_to_num(frame.distance_m[index], nan=np.inf) < self.near_m
+
+    def _targets_per_frame(self) -> list:
+        """``(labels, near)`` of every index's target lights, computed once."""
+        if self._frame_targets is None:
+            self._frame_targets = []
+            for ci, t in self.index:
+                frame = self.clips[ci].frames[t]
+                tg = make_targets(frame, self.policy, self.state_set)
+                self._frame_targets.append((tg.labels, self._near(frame, tg.index)))
+        return self._frame_targets
 
     def state_counts(self) -> np.ndarray:
         """Target lights per state index over every sample's frame t (the policy applied)."""
         counts = np.zeros(len(STATE_SETS[self.state_set]), np.int64)
-        for labels in self._labels_per_frame():
+        for labels, _ in self._targets_per_frame():
             np.add.at(counts, labels, 1)
         return counts
-
-    def _near_per_frame(self) -> list:
-        if self._frame_near is None:
-            self._frame_near = []
-            for ci, t in self.index:
-                frame = self.clips[ci].frames[t]
-                d = frame.distance_m[make_targets(frame, self.policy, self.state_set).index]
-                self._frame_near.append(np.nan_to_num(d, nan=np.inf) < self.near_m)
-        return self._frame_near
 
     def light_weights(self, labels: np.ndarray, near: np.ndarray) -> np.ndarray:
         """Weight of each target light: its state weight, times :attr:`near_weight` when near."""
@@ -521,7 +519,7 @@ class VitlrDataset:
         (1 for a frame without any), so frames showing a rare state or a near light are drawn
         more often."""
         return np.array([max(1.0, float(self.light_weights(lab, near).max())) if len(lab) else 1.0
-                         for lab, near in zip(self._labels_per_frame(), self._near_per_frame())])
+                         for lab, near in self._targets_per_frame()])
 
     @property
     def weighted(self) -> bool:
@@ -549,7 +547,7 @@ class VitlrDataset:
         labels = tg.labels
         if self.augment.enabled:
             rng = np.random.default_rng([self.seed, self.epoch, i])
-            near = np.nan_to_num(clip.frames[t].distance_m[tg.index], nan=np.inf) < self.near_m
+            near = self._near(clip.frames[t], tg.index)
             imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, near)
             frames = np.stack(imgs).transpose(0, 3, 1, 2)
         else:
@@ -557,7 +555,7 @@ class VitlrDataset:
         return Sample(np.ascontiguousarray(frames, dtype=np.float32), boxes.astype(np.float32).reshape(-1, 4),
                       labels.astype(np.int64), ignore.astype(np.float32).reshape(-1, 4), arrows, (ci, t))
 
-    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near=None):
+    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near):
         a = self.augment
         in_w, in_h = self.input_size
         out_w, out_h = self.output_size()
@@ -571,7 +569,6 @@ class VitlrDataset:
         lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
         if len(boxes) and rng.random() < a.crop_on_light_prob:
             if self.weighted:  # centre the crop on rare states and near lights more often too
-                near = np.zeros(len(labels), bool) if near is None else near
                 w = self.light_weights(labels, near) + 1e-9
                 b = boxes[rng.choice(len(boxes), p=w / w.sum())]
             else:
