@@ -58,6 +58,9 @@ def test_restrict_gt_turns_the_rest_into_ignore_regions():
     assert m["map50"] == pytest.approx(0.0) and m["n_dets"] == 0  # the far detection is ignored, the near light missed
     out = breakdowns(r, 1, ["red"])
     assert out["by_distance"]["50-100"]["recall"] == pytest.approx(0.5) and out["by_distance"]["20-50"]["map50"] is None
+    # the two ranges: the 10 m and 60 m lights within 100 m (one found), nothing beyond
+    assert out["by_range"]["0-100"]["n_gt"] == 3 and out["by_range"]["0-100"]["recall"] == pytest.approx(1 / 3)
+    assert out["by_range"]["100-inf"]["map50"] is None
 
 
 def _random_records(seed, n_images=25, n_states=4):

@@ -90,8 +90,8 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
               f"| recall | {_pct(metrics['recall'])} |", f"| F1 | {_pct(metrics['f1'])} |",
               f"| best-F1 score threshold | {metrics['score_threshold']:.3f} |", "",
               "| subset | mAP@0.5 | precision | recall | F1 | lights |", "| --- | --- | --- | --- | --- | --- |"]
-    for group in ("by_distance", "by_scenario", "by_condition"):
-        for k, v in metrics[group].items():
+    for group in ("by_distance", "by_range", "by_scenario", "by_condition"):
+        for k, v in metrics.get(group, {}).items():
             lines.append(f"| {k} | {_pct(v['map50'])} | {_pct(v['precision'])} | {_pct(v['recall'])} | "
                          f"{_pct(v['f1'])} | {v['n_gt']} |")
     ap = metrics.get("ap", {})

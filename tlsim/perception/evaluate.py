@@ -5,10 +5,11 @@
 
 Writes the JSON (keys ``map50, precision, recall, f1, by_distance {0-20, 20-50, 50-100},
 by_scenario {occluded, truncated, blurred, small, flicker}, n_frames, n_images``, plus ``ap``,
-``by_condition``, ``fps`` ...), a markdown table next to it (``.md``) and PNG plots in the style
-of the paper's figures 5-7 (``_fig5_frames.png``, ``_fig6_distance.png``,
-``_fig7_scenario.png``). ``--compare`` evaluates more models on the same frames; they appear
-in the table and plots, and the models' frame counts form the frames sweep (figure 5).
+``by_range {0-100, 100-inf}``, ``by_condition``, ``fps`` ...), a markdown table next to it
+(``.md``) and PNG plots in the style of the paper's figures 5-7 (``_fig5_frames.png``,
+``_fig6_distance.png``, ``_fig7_scenario.png``). ``--compare`` evaluates more models on the
+same frames; they appear in the table and plots, and the models' frame counts form the frames
+sweep (figure 5).
 
 Every frame of every clip of the split is evaluated; at a clip's start the missing past frames
 are the first frame repeated (as a runtime does at start-up), so models with any n see the same
@@ -158,6 +159,7 @@ def to_json(res: dict, name: str, split: str, fps: dict | None) -> dict:
         "map50": res["map50"], "precision": res["precision"], "recall": res["recall"], "f1": res["f1"],
         "score_threshold": res["score_threshold"], "ap": res["ap"],
         "by_distance": {k: _summary(v) for k, v in res["by_distance"].items()},
+        "by_range": {k: _summary(v) for k, v in res["by_range"].items()},
         "by_scenario": {k: _summary(v) for k, v in res["by_scenario"].items()},
         "by_condition": {k: _summary(v) for k, v in res["by_condition"].items()},
         "n_frames": res["n_frames"], "n_images": res["n_images"], "n_gt": res["n_gt"],
@@ -180,8 +182,10 @@ def markdown(results: dict[str, dict]) -> str:
         f = f"{fps['torch_full']:.1f} / {fps['torch_streaming']:.1f}" if fps else "-"
         lines.append(f"| {name} | {r['n_frames']} | {_pct(r['map50'])} | {_pct(r['precision'])} | {_pct(r['recall'])} "
                      f"| {_pct(r['f1'])} | {f} | {r['n_images']} |")
-    for title, key in (("Target distance [m]", "by_distance"), ("Complex scenarios", "by_scenario"),
-                       ("Conditions", "by_condition")):
+    for title, key in (("Target distance [m]", "by_distance"), ("Range [m]", "by_range"),
+                       ("Complex scenarios", "by_scenario"), ("Conditions", "by_condition")):
+        if not all(key in r for r in results.values()):  # JSONs written before the group existed
+            continue
         groups = list(next(iter(results.values()))[key])
         lines += ["", f"**{title}** (mAP@0.5 / F1, %; lights in the subset)", "",
                   "| model | " + " | ".join(groups) + " |", "| --- |" + " --- |" * len(groups)]

@@ -212,23 +212,27 @@ def restrict_images(records: Sequence[ImageRecord], select: Callable[[ImageRecor
 
 
 DISTANCE_BINS = {"0-20": (0.0, 20.0), "20-50": (20.0, 50.0), "50-100": (50.0, 100.0)}
+# The paper analyses lights up to 100 m; the overall figure also holds the farther ones (at
+# 640 px wide a head past 100 m is 1-3 px across), so the report splits the two ranges too.
+RANGE_BINS = {"0-100": (0.0, 100.0), "100-inf": (100.0, float("inf"))}
 SCENARIOS = ("occluded", "truncated", "blurred", "small", "flicker")
 
 
 def breakdowns(records: Sequence[ImageRecord], num_states: int, state_names: Sequence[str]) -> dict:
     """Metrics by distance bin, by scenario flag and by image condition.
 
-    Returns ``{"by_distance": {"0-20", "20-50", "50-100"}, "by_scenario": {"occluded",
-    "truncated", "blurred", "small", "flicker"}, "by_condition": {...}}``, each value an
-    :func:`evaluate` dict (None-valued metrics where the subset is empty).
+    Returns ``{"by_distance": {"0-20", "20-50", "50-100"}, "by_range": {"0-100", "100-inf"},
+    "by_scenario": {"occluded", "truncated", "blurred", "small", "flicker"}, "by_condition":
+    {...}}``, each value an :func:`evaluate` dict (None-valued metrics where the subset is empty).
     """
     ev = lambda recs: evaluate(recs, num_states, state_names=state_names)  # noqa: E731
-    out = {"by_distance": {}, "by_scenario": {}, "by_condition": {}}
-    for name, (lo, hi) in DISTANCE_BINS.items():
-        def in_bin(r, lo=lo, hi=hi):
-            d = np.asarray(r.gt_attrs.get("distance_m", np.full(len(r.gt_labels), np.nan)), dtype=np.float64)
-            return (d >= lo) & (d < hi)
-        out["by_distance"][name] = ev(restrict_gt(records, in_bin))
+    out = {"by_distance": {}, "by_range": {}, "by_scenario": {}, "by_condition": {}}
+    for group, bins in (("by_distance", DISTANCE_BINS), ("by_range", RANGE_BINS)):
+        for name, (lo, hi) in bins.items():
+            def in_bin(r, lo=lo, hi=hi):
+                d = np.asarray(r.gt_attrs.get("distance_m", np.full(len(r.gt_labels), np.nan)), dtype=np.float64)
+                return (d >= lo) & (d < hi)
+            out[group][name] = ev(restrict_gt(records, in_bin))
     for flag in SCENARIOS:
         out["by_scenario"][flag] = ev(restrict_gt(
             records, lambda r, f=flag: np.asarray(r.gt_attrs.get(f, np.zeros(len(r.gt_labels), bool)), dtype=bool)))
