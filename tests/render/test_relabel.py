@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from tlsim.render.dataset import dataset_stats, render_one, write_card
+from tlsim.render.dataset import card_generation, dataset_stats, render_one, write_card
 from tlsim.render.relabel import RelabelError, main, relabel_dataset
 
 BLINK_CLIP = 16  # clip 16 of dataset seed 0 has its signals blinking
@@ -42,6 +42,7 @@ def test_relabel_matches_a_fresh_render(old_dataset):
     stats = json.loads((root / "stats.json").read_text())
     assert stats["train"]["states"]["yellow"] > 0
     assert "python -m tlsim.render.dataset --seed 0` in 1.0 min" in (root / "card.md").read_text()
+    assert card_generation((root / "card.md").read_text()) == ("python -m tlsim.render.dataset --seed 0", 60.0)
     assert relabel_dataset(root) == {"clips": 0, "lights": 0}  # idempotent
 
 
