@@ -39,6 +39,22 @@ def test_target_policy(stld_root):
     del dark
 
 
+def test_a_light_whose_state_is_not_seen_is_an_ignore_region(tmp_path, stld_root):
+    import shutil
+    root = tmp_path / "stld"
+    shutil.copytree(stld_root, root)
+    path = root / "clips" / read_stld(root, "train")[0].clip_id / "labels.json"
+    labels = json.loads(path.read_text())
+    light = labels["frames"][0]["lights"][0]
+    light["lamps_in_view"], light["state_seen"] = [False, True, True], False  # cut by the top edge
+    path.write_text(json.dumps(labels))
+    fr = read_stld(root, "train")[0].frames[0]
+    assert fr.forced_ignore.tolist() == [True] + [False] * (len(fr) - 1)
+    tg = make_targets(fr, TargetPolicy(min_visibility=0.0), "4")
+    assert 0 in tg.ignore_index.tolist() and 0 not in tg.index.tolist()
+    assert not read_stld(stld_root, "train")[0].frames[0].forced_ignore.any()  # labels without the field
+
+
 def test_frame_window_repeats_the_first_frame():
     assert frame_window(0, 3) == [0, 0, 0]
     assert frame_window(1, 3) == [0, 0, 1]

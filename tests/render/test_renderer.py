@@ -91,6 +91,22 @@ def test_ground_truth_fields(cross4):
     assert not any(i.startswith("C/E_in") or i.startswith("C/W_in") for i in ids)
 
 
+def test_a_head_cut_by_the_top_edge_whose_lit_lamp_is_outside(cross4):
+    # 8 m short of the near-side pole: both pole heads lose their top (red) lamp above the
+    # frame. The red head then shows two dark lenses, as an off head would; the green one
+    # still shows its lit lamp.
+    _, hdmap = cross4
+    frame = _render(hdmap, Pose(8.0, -23.0, 0.0, math.pi / 2), Conditions(time_of_day_h=13.0, exposure=CALM))[0]
+    heads = {l.head_id: l for l in frame.lights}
+    red, green = heads["C/S_in/1#1"], heads["C/S_in/0#1"]
+    assert red.state == "red" and red.truncated and red.box[1] == 0.0
+    assert red.lamps_in_view == (False, True, True) and not red.state_seen
+    assert green.state == "green" and green.lamps_in_view == (False, True, True) and green.state_seen
+    mast = heads["C/S_in/1#0"]
+    assert mast.lamps_in_view == (True, True, True) and mast.state_seen and not mast.truncated
+    assert red.to_json()["state_seen"] is False and red.to_json()["lamps_in_view"] == [False, True, True]
+
+
 def test_blinking_heads_are_labelled_by_what_the_camera_sees(cross4):
     # SUMO's ``o`` flashes the yellow lamp at 1 Hz: lit for t mod 1 < 0.5 s. A lit flash is
     # labelled yellow (a 3-frame window cannot tell it from steady yellow), a dark one off.

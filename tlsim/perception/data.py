@@ -39,6 +39,9 @@ lamp position may be visible) and both box sides are at least ``min_box_px`` (de
 its state is in the state set; every other light is an *ignore region*: detections on it are
 neither true nor false positives. The state label is the true state, also when the lamp imaged
 dark because of LED flicker (``flickered_dark``): recovering it is what the past frames are for.
+A light whose ``state_seen`` is false (a head cut by the frame edge with the lamps that tell its
+state outside the image, see :func:`tlsim.render.groundtruth.state_seen`) is an ignore region
+whatever the policy, like DTLD's ``unknown``.
 
 Coordinates are ``xyxy`` pixels with the origin at the top-left corner (``u`` right, ``v`` down).
 """
@@ -223,7 +226,7 @@ def _read_stld_clip(folder: Path) -> Clip:
                 distance_m=np.array([float(l.get("distance_m", math.nan)) for l in lights], dtype=np.float32),
                 flags=flags,
                 arrows=[str(l.get("arrow", "none")) for l in lights],
-                forced_ignore=np.zeros(k, dtype=bool),
+                forced_ignore=np.array([not bool(l.get("state_seen", True)) for l in lights], dtype=bool),
             ))
         return Clip(str(data.get("clip_id", folder.name)), width, height, float(data.get("fps", 15.0)),
                     dict(data.get("conditions", {})), frames)

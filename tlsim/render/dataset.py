@@ -269,7 +269,8 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
              "distance": {f"{a}-{b if b < 1e8 else 'inf'}": 0 for a, b in DISTANCE_BINS},
              "conditions": {"day": 0, "dusk": 0, "night": 0, "glare": 0, "overexposed": 0, "underexposed": 0,
                             "flicker": 0, "rain": 0, "signal_off": 0, "signal_blink": 0},
-             "flags": {"occluded": 0, "truncated": 0, "blurred": 0, "small": 0, "flickered_dark": 0, "relevant": 0}}
+             "flags": {"occluded": 0, "truncated": 0, "blurred": 0, "small": 0, "flickered_dark": 0, "relevant": 0,
+                       "state_unseen": 0}}
         for cid in ids:
             labels = json.loads((out / "clips" / cid / "labels.json").read_text())
             c = labels["conditions"]
@@ -290,7 +291,10 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
                         if a <= light["distance_m"] < b:
                             s["distance"][f"{a}-{b if b < 1e8 else 'inf'}"] += 1
                     for flag in s["flags"]:
-                        s["flags"][flag] += int(bool(light[flag]))
+                        if flag == "state_unseen":  # an ignore region for the reader; absent in old labels
+                            s["flags"][flag] += int(not light.get("state_seen", True))
+                        else:
+                            s["flags"][flag] += int(bool(light[flag]))
         stats[split] = s
     return stats
 

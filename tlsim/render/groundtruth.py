@@ -50,10 +50,13 @@ class HeadTruth:
     arrow: str
     visible_px: int = 0
     area_px: int = 0
+    lamps_in_view: tuple[bool, bool, bool] = (True, True, True)
+    state_seen: bool = True
 
     def to_json(self) -> dict:
         d = {k: getattr(self, k) for k in ("head_id", "state", "state6", "occluded", "truncated", "blurred",
-                                            "small", "flickered_dark", "relevant", "arrow")}
+                                            "small", "flickered_dark", "relevant", "arrow", "state_seen")}
+        d["lamps_in_view"] = [bool(v) for v in self.lamps_in_view]
         d["box"] = [round(float(v), 2) for v in self.box]
         d["visibility"] = round(float(self.visibility), 3)
         d["distance_m"] = round(float(self.distance_m), 2)
@@ -123,6 +126,42 @@ def visibility(view: HeadView, depth_m: np.ndarray, tolerance_m: float = 0.6) ->
         return vis, int(vis), 1
     visible = int(((region >= view.depth_m - tolerance_m) & (mask > 0)).sum())
     return visible / area, visible, area
+
+
+def lamps_in_view(camera: Camera, pose: Pose, lamp_centers_world: np.ndarray) -> tuple[bool, ...]:
+    """Whether each lamp's centre (``(3, 3)`` world [m], red first) projects inside the image.
+
+    A lamp whose centre is past the frame edge shows at most half its disc; a near head is
+    cut by the top edge first, which takes its red lamp.
+    """
+    uv, _, front = camera.project(np.asarray(lamp_centers_world, dtype=np.float64), pose)
+    w, h = camera.intrinsics.width_px, camera.intrinsics.height_px
+    with np.errstate(invalid="ignore"):
+        inside = front & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    return tuple(bool(v) for v in inside)
+
+
+#: The lamps (red, yellow, green) each state lights.
+_LIT = {SignalState.RED: (True, False, False), SignalState.RED_YELLOW: (True, True, False),
+        SignalState.YELLOW: (False, True, False), SignalState.GREEN: (False, False, True),
+        SignalState.OFF: (False, False, False), SignalState.UNKNOWN: (False, False, False)}
+
+
+def state_seen(state: SignalState, in_view: tuple[bool, ...]) -> bool:
+    """Whether the lamps in view tell the 4-state label: every state that lights the same lamps
+    among those in view has the same label.
+
+    A head cut by the frame edge with its lit lamp outside looks exactly like an off head (or
+    red-yellow like yellow); its label then cannot come from the image, so the dataset reader
+    makes it an ignore region, as DTLD's ``unknown``. A flickered-dark lamp is in view and
+    still counts as lit: recovering it is the past frames' job.
+    """
+    label = STATE4[state]
+    shown = tuple(on for on, seen in zip(_LIT[state], in_view) if seen)
+    for other, lit in _LIT.items():
+        if STATE4[other] != label and tuple(on for on, seen in zip(lit, in_view) if seen) == shown:
+            return False
+    return True
 
 
 def motion_blur_px(camera: Camera, uv: np.ndarray, depth_m: float, speed_mps: float, exposure_s: float) -> float:

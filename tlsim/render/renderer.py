@@ -165,6 +165,7 @@ class Renderer:
             char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
             state = gt.visible_state(char, t_s)
             s4, s6 = gt.state_labels(state)
+            in_frame = gt.lamps_in_view(self.camera, pose, np.array([l.center for l in self.layout.lamps[head.id]]))
             bw = float(view.box[2] - view.box[0])
             blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exp.exposure_s)
             lights.append(gt.HeadTruth(
@@ -172,7 +173,7 @@ class Renderer:
                 distance_m=view.distance_m, occluded=vis < gt.OCCLUDED_BELOW, truncated=view.truncated,
                 blurred=blur > gt.BLURRED_ABOVE_PX, small=bw < gt.SMALL_BELOW_PX,
                 flickered_dark=dark_by_flicker.get(head.id, False), relevant=head.id in relevant, arrow=head.arrow,
-                visible_px=vis_px, area_px=area))
+                visible_px=vis_px, area_px=area, lamps_in_view=in_frame, state_seen=gt.state_seen(state, in_frame)))
         return Frame(image, t_s, pose, exp, lights, lamp_mask)
 
     # ------------------------------------------------------------------ pieces
