@@ -84,7 +84,7 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
               EVAL_HEADER, "", "```",
               f"python -m tlsim.perception.evaluate --model models/{name} --data data/stld --split test "
               f"--json out/eval/{name}.json", "```", "",
-              f"{metrics['n_images']} frames, {metrics['n_gt']} labelled lights (visibility >= 0.2, >= 2 px).", "",
+              f"{metrics['n_images']} frames, {metrics['n_gt']} labelled lights (visibility >= 0.2, >= 2 px, state in view).", "",
               "| metric | value [%] |", "| --- | --- |",
               f"| mAP@0.5 | {_pct(metrics['map50'])} |", f"| precision | {_pct(metrics['precision'])} |",
               f"| recall | {_pct(metrics['recall'])} |", f"| F1 | {_pct(metrics['f1'])} |",
