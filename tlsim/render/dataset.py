@@ -261,6 +261,10 @@ def write_splits(out: Path, clip_ids: list[str], seed: int) -> dict:
     return splits
 
 
+#: The per-light boolean flags the labels store and Table I counts.
+_LIGHT_FLAGS = ("occluded", "truncated", "blurred", "small", "flickered_dark", "relevant")
+
+
 def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
     """Table I statistics per split: clips, frames, lights and states; per distance bin and condition."""
     stats = {}
@@ -269,8 +273,7 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
              "distance": {f"{a}-{b if b < 1e8 else 'inf'}": 0 for a, b in DISTANCE_BINS},
              "conditions": {"day": 0, "dusk": 0, "night": 0, "glare": 0, "overexposed": 0, "underexposed": 0,
                             "flicker": 0, "rain": 0, "signal_off": 0, "signal_blink": 0},
-             "flags": {"occluded": 0, "truncated": 0, "blurred": 0, "small": 0, "flickered_dark": 0, "relevant": 0,
-                       "state_unseen": 0}}
+             "flags": {**{flag: 0 for flag in _LIGHT_FLAGS}, "state_unseen": 0}}
         for cid in ids:
             labels = json.loads((out / "clips" / cid / "labels.json").read_text())
             c = labels["conditions"]
@@ -290,11 +293,10 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
                     for a, b in DISTANCE_BINS:
                         if a <= light["distance_m"] < b:
                             s["distance"][f"{a}-{b if b < 1e8 else 'inf'}"] += 1
-                    for flag in s["flags"]:
-                        if flag == "state_unseen":  # an ignore region for the reader; absent in old labels
-                            s["flags"][flag] += int(not light.get("state_seen", True))
-                        else:
-                            s["flags"][flag] += int(bool(light[flag]))
+                    for flag in _LIGHT_FLAGS:
+                        s["flags"][flag] += int(bool(light[flag]))
+                    # an ignore region for the reader; labels written before the field have none
+                    s["flags"]["state_unseen"] += int(not light.get("state_seen", True))
         stats[split] = s
     return stats
 

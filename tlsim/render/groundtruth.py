@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 from tlsim.render.camera import Camera, Pose
-from tlsim.render.lamps import lit_lamps
+from tlsim.render.lamps import STATE_LAMPS, lit_lamps
 from tlsim.signals import SignalState
 
 #: tlsim state -> the NTLD 4-state training label.
@@ -141,12 +141,6 @@ def lamps_in_view(camera: Camera, pose: Pose, lamp_centers_world: np.ndarray) ->
     return tuple(bool(v) for v in inside)
 
 
-#: The lamps (red, yellow, green) each state lights.
-_LIT = {SignalState.RED: (True, False, False), SignalState.RED_YELLOW: (True, True, False),
-        SignalState.YELLOW: (False, True, False), SignalState.GREEN: (False, False, True),
-        SignalState.OFF: (False, False, False), SignalState.UNKNOWN: (False, False, False)}
-
-
 def state_seen(state: SignalState, in_view: tuple[bool, ...]) -> bool:
     """Whether the lamps in view tell the 4-state label: every state that lights the same lamps
     among those in view has the same label.
@@ -157,8 +151,8 @@ def state_seen(state: SignalState, in_view: tuple[bool, ...]) -> bool:
     still counts as lit: recovering it is the past frames' job.
     """
     label = STATE4[state]
-    shown = tuple(on for on, seen in zip(_LIT[state], in_view) if seen)
-    for other, lit in _LIT.items():
+    shown = tuple(on for on, seen in zip(STATE_LAMPS[state], in_view) if seen)
+    for other, lit in STATE_LAMPS.items():
         if STATE4[other] != label and tuple(on for on, seen in zip(lit, in_view) if seen) == shown:
             return False
     return True

@@ -11,27 +11,30 @@ import math
 import numpy as np
 
 from tlsim.render.isp import led_on_fraction
+from tlsim.signals import SignalState
 
 #: Linear RGB of the lit red, yellow and green lamps (LED green is bluish).
 LAMP_RGB = np.array([[1.0, 0.07, 0.03], [1.0, 0.52, 0.02], [0.05, 1.0, 0.58]], dtype=np.float32)
 #: Linear RGB of the unlit lenses (tinted glass in shade).
 LENS_RGB = np.array([[0.030, 0.006, 0.005], [0.030, 0.020, 0.004], [0.005, 0.022, 0.016]], dtype=np.float32)
 BLINK_HZ = 1.0
+#: ``(red, yellow, green)`` lit for each steady state; the one table both the renderer and the
+#: ground truth (which lamps decide a label) read, so they cannot disagree.
+STATE_LAMPS = {
+    SignalState.RED: (True, False, False),
+    SignalState.RED_YELLOW: (True, True, False),
+    SignalState.YELLOW: (False, True, False),
+    SignalState.GREEN: (False, False, True),
+    SignalState.OFF: (False, False, False),
+    SignalState.UNKNOWN: (False, False, False),
+}
 
 
 def lit_lamps(sumo_char: str, t_s: float) -> tuple[bool, bool, bool]:
     """``(red, yellow, green)`` lit for one SUMO link-state character at time ``t_s`` [s]."""
-    if sumo_char in "rs":
-        return (True, False, False)
-    if sumo_char == "u":
-        return (True, True, False)
-    if sumo_char in "yY":
-        return (False, True, False)
-    if sumo_char in "gG":
-        return (False, False, True)
     if sumo_char == "o":
         return (False, (t_s * BLINK_HZ) % 1.0 < 0.5, False)
-    return (False, False, False)
+    return STATE_LAMPS[SignalState.from_sumo(sumo_char)]
 
 
 def flicker_fraction(exposure_s: float, t_s: float, phase: float, pwm_hz: float, duty: float) -> float:

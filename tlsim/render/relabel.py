@@ -30,8 +30,8 @@ class RelabelError(TlsimError):
     """The dataset folder cannot be relabelled."""
 
 
-def relabel_clip(labels: dict) -> int:
-    """Relabel one clip's label dict in place -> the number of lights changed.
+def relabel_clip(labels: dict) -> None:
+    """Relabel the blink states of one clip's label dict, in place.
 
     Only ``blink`` clips change: every head of such a clip is driven with SUMO's ``o``, so an
     ``OFF`` light there is a flash, lit or dark according to its frame time.
@@ -39,19 +39,16 @@ def relabel_clip(labels: dict) -> int:
     from tlsim.render.groundtruth import state_labels, visible_state
 
     if labels.get("conditions", {}).get("signal_mode") != "blink":
-        return 0
-    changed = 0
+        return
     for frame in labels["frames"]:
         s4, s6 = state_labels(visible_state("o", float(frame["t_s"])))
         for light in frame["lights"]:
-            if light["state6"] in ("OFF", "YELLOW") and (light["state"], light["state6"]) != (s4, s6):
+            if light["state6"] in ("OFF", "YELLOW"):
                 light["state"], light["state6"] = s4, s6
-                changed += 1
-    return changed
 
 
-def relabel_lamps(labels: dict, heads: dict, camera, ego_length_m: float) -> int:
-    """Write ``lamps_in_view`` and ``state_seen`` of every light of one clip -> lights changed.
+def relabel_lamps(labels: dict, heads: dict, camera, ego_length_m: float) -> None:
+    """Write ``lamps_in_view`` and ``state_seen`` of every light of one clip's label dict, in place.
 
     Args:
         heads: head id -> :class:`tlsim.hdmap.model.SignalHead` of the clip's scene.
@@ -63,7 +60,6 @@ def relabel_lamps(labels: dict, heads: dict, camera, ego_length_m: float) -> int
     from tlsim.render.world import head_lamps
     from tlsim.signals import SignalState
 
-    changed = 0
     for frame in labels["frames"]:
         ego = frame["ego"]
         pose = ego_camera_pose(float(ego["x_m"]), float(ego["y_m"]), float(ego["yaw_rad"]), ego_length_m)
@@ -73,11 +69,8 @@ def relabel_lamps(labels: dict, heads: dict, camera, ego_length_m: float) -> int
                 raise RelabelError(f"clip {labels.get('clip_id')}: head {light['head_id']} is not in scene "
                                    f"{labels.get('scene')}", "regenerate that clip with tlsim.render.dataset")
             in_view = gt.lamps_in_view(camera, pose, [lamp.center for lamp in head_lamps(head)])
-            seen = gt.state_seen(SignalState[light["state6"]], in_view)
-            if light.get("lamps_in_view") != list(in_view) or light.get("state_seen") != seen:
-                light["lamps_in_view"], light["state_seen"] = list(in_view), seen
-                changed += 1
-    return changed
+            light["lamps_in_view"] = list(in_view)
+            light["state_seen"] = gt.state_seen(SignalState[light["state6"]], in_view)
 
 
 class _SceneHeads:
@@ -118,6 +111,7 @@ def relabel_dataset(root: str | Path) -> dict:
             labels = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as err:
             raise RelabelError(f"{path}: cannot be read ({err})", "regenerate that clip with tlsim.render.dataset") from None
+        # Counted against a snapshot, so a light both passes change counts once.
         before = [dict(light) for frame in labels.get("frames", []) for light in frame.get("lights", [])]
         try:
             relabel_clip(labels)
