@@ -50,3 +50,25 @@ def test_candidates_do_not_inherit_the_saved_choice(tmp_path, monkeypatch):
     assert [round(r["delta_points"], 2) for r in rows[1:]] == [-3.0, -3.0, -0.5, -0.5]
     # within 1 point at >= 25 FPS the fastest wins: the head alone in float16, not the previous choice
     assert (chosen["fp16_through"], chosen["head_fp16"]) == ("", "outputs")
+
+
+def _row(setting, delta, fps):
+    return {"setting": setting, "delta_points": delta, "npu_fps_rv1126": fps}
+
+
+def test_a_build_above_float_is_within_the_budget():
+    from tlsim.perception.export import choose_quantization
+
+    # measured for a ViTLR-3 release: the head alone in float16 scored 1.5 points above float
+    rows = [_row("int8", -7.6, 37.7), _row("dark3", -6.8, 31.9), _row("head", 1.5, 37.3), _row("dark3+head", -0.84, 31.6)]
+    assert choose_quantization(rows)["setting"] == "head"
+
+
+def test_the_budget_is_a_loss_and_a_frame_rate():
+    from tlsim.perception.export import choose_quantization
+
+    # within 1 point, the faster wins; too slow for 25 FPS is out whatever its accuracy
+    assert choose_quantization([_row("a", -0.9, 30.0), _row("b", -0.1, 28.0)])["setting"] == "a"
+    assert choose_quantization([_row("a", -0.9, 30.0), _row("slow", 0.0, 20.0)])["setting"] == "a"
+    # none within it: the one that loses least
+    assert choose_quantization([_row("a", -3.0, 37.0), _row("b", -1.5, 31.0)])["setting"] == "b"

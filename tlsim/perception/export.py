@@ -136,8 +136,8 @@ def check_onnx(model: Vitlr, folder: str | os.PathLike, seed: int = 0) -> dict:
     return out
 
 
-#: The deployment budget a quantization candidate must meet: mAP@0.5 within this many points of
-#: the float model, at this estimated RV1126 frame rate (the paper's 25 FPS).
+#: The deployment budget a quantization candidate must meet: mAP@0.5 at most this many points
+#: below the float model, at this estimated RV1126 frame rate (the paper's 25 FPS) or more.
 ACCURACY_POINTS = 1.0
 MIN_FPS_RV1126 = 25.0
 
@@ -146,8 +146,7 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
     """Build the INT8 model with each candidate setting and measure mAP@0.5 on ``clips`` against the
     float ONNX model's -> (chosen settings, table rows).
 
-    Of the candidates within :data:`ACCURACY_POINTS` of float at :data:`MIN_FPS_RV1126` or more
-    (hybrid builds cost NPU time), the fastest is chosen; if none is, the closest to float.
+    The choice is :func:`choose_quantization` of the measured rows (hybrid builds cost NPU time).
     """
     from tlsim.perception import npu
     from tlsim.perception.evaluate import evaluate_stream
@@ -158,7 +157,6 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
     ref, _ = evaluate_stream(ref_stream, clips, policy)
     rows = [{"setting": "fp32 onnx", "map50": ref["map50"], "f1": ref["f1"]}]
     progress(f"fp32 onnx: mAP@0.5 {ref['map50']:.4f} on {sum(len(c.frames) for c in clips)} frames")
-    best = None
     for quant in candidates:
         # Complete settings: RknnBackend.build fills missing keys from the model's saved quant.json,
         # which would turn a plain INT8 candidate into the previous choice's hybrid build.
@@ -177,13 +175,23 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
         rows.append(row)
         progress(f"int8 {label}: mAP@0.5 {res['map50']:.4f} ({row['delta_points']:+.2f} points), "
                  f"RV1126 {fps:.1f} FPS, {row['seconds']:.0f} s")
-        rows_ok = abs(row["delta_points"]) <= ACCURACY_POINTS and fps >= MIN_FPS_RV1126
-        best_ok = best is not None and abs(best["delta_points"]) <= ACCURACY_POINTS and best["npu_fps_rv1126"] >= MIN_FPS_RV1126
-        # Within the accuracy budget at the frame rate, the faster build wins; otherwise the closer one.
-        if best is None or (rows_ok and (not best_ok or fps > best["npu_fps_rv1126"])) or \
-                (not rows_ok and not best_ok and abs(row["delta_points"]) < abs(best["delta_points"]) - 0.05):
-            best = row
+    best = choose_quantization(rows[1:])
     return {k: best.get(k, DEFAULT_QUANT[k]) for k in DEFAULT_QUANT}, rows
+
+
+def choose_quantization(rows: list[dict]) -> dict:
+    """The measured candidate to deploy, from rows with ``delta_points`` (mAP@0.5 vs float
+    [points]) and ``npu_fps_rv1126``.
+
+    The budget is a loss: a build at most :data:`ACCURACY_POINTS` below float (or above it; on
+    240 frames a build can score higher by chance) at :data:`MIN_FPS_RV1126` or more is within
+    it, and the fastest of those wins (ties: the earlier row). With none within it, the build
+    that loses least.
+    """
+    ok = [r for r in rows if r["delta_points"] >= -ACCURACY_POINTS and r["npu_fps_rv1126"] >= MIN_FPS_RV1126]
+    if ok:
+        return max(ok, key=lambda r: r["npu_fps_rv1126"])
+    return max(rows, key=lambda r: r["delta_points"])
 
 
 def main(argv: list[str] | None = None) -> int:
