@@ -189,3 +189,26 @@ def test_spp_cascade_is_exactly_the_5_9_13_pools():
         assert torch.equal(spp(x), parallel)
     with pytest.raises(ValueError, match="5, 9, 13"):
         SPPBottleneck(32, 32, kernels=(5, 7))
+
+
+def test_decode_nms_drops_same_state_duplicates_only():
+    lb = Letterbox.fit(640, 384, 640, 384)
+    box = [0.5, 0.5, 20 / 640, 40 / 384]
+    nudged = [0.5 + 1 / 640, 0.5, 20 / 640, 40 / 384]            # IoU with box ~0.9
+    apart = [0.2, 0.5, 20 / 640, 40 / 384]
+    boxes = np.array([box, nudged, nudged, apart], np.float32)
+    logits = np.full((4, 5), -5.0, np.float32)
+    logits[0, 0], logits[1, 0], logits[2, 2], logits[3, 0] = 3.0, 2.0, 1.0, 0.5   # red, red dup, green, red apart
+    off = decode(boxes, logits, lb, 0.0)
+    assert off.states.tolist() == [0, 0, 2, 0]          # the default keeps the set prediction as is
+    on = decode(boxes, logits, lb, 0.0, nms_iou=0.6)
+    assert on.states.tolist() == [0, 2, 0] and on.queries.tolist() == [0, 2, 3]
+    assert decode(boxes, logits, lb, 0.0, max_detections=2, nms_iou=0.6).queries.tolist() == [0, 2]
+
+
+def test_nms_iou_is_validated():
+    from tlsim.errors import ConfigError
+    from tlsim.perception.model import VitlrConfig
+
+    with pytest.raises(ConfigError, match="nms_iou"):
+        VitlrConfig.micro(1, nms_iou=1.0)

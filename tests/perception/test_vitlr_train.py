@@ -109,9 +109,19 @@ def test_evaluate_cli_json_and_report(stld_root, two_models, tmp_path, capsys):
     assert set(res["by_scenario"]) == {"occluded", "truncated", "blurred", "small", "flicker"}
     assert res["n_frames"] == 3 and res["n_images"] == 8 and res["fps"]["torch_streaming"] > 0
     assert res["compare"]["vitlr1"]["n_frames"] == 1
+    errors = res["errors"]
+    assert errors["all"]["n_gt"] == res["n_gt"] and errors["threshold"] == res["score_threshold"]
+    assert sum(b["n_gt"] for b in errors["by_range"].values()) == res["n_gt"]
+    assert res["nms_iou"] == 0.0
     for suffix in (".md", "_fig5_frames.png", "_fig6_distance.png", "_fig7_scenario.png"):
         assert (tmp_path / "eval" / f"vitlr3{suffix}").stat().st_size > 0, suffix
     assert "| vitlr3 | 3 |" in capsys.readouterr().out
+    assert "Errors at the best-F1 threshold" in (tmp_path / "eval" / "vitlr3.md").read_text()
+    nms_path = tmp_path / "eval" / "nms.json"
+    assert evaluate_cli.main(["--model", str(vitlr3), "--data", str(stld_root), "--split", "test", "--json",
+                              str(nms_path), "--threads", "1", "--no-fps", "--no-report", "--nms-iou", "0.5"]) == 0
+    assert json.loads(nms_path.read_text())["nms_iou"] == 0.5
+    capsys.readouterr()
     assert evaluate_cli.main(["--model", str(tmp_path), "--data", str(stld_root), "--json", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "config.json" in err[0] and "fix:" in err[0]

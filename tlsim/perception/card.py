@@ -97,6 +97,10 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
     ap = metrics.get("ap", {})
     if ap:
         lines += ["", "AP@0.5 per state: " + ", ".join(f"{k} {_pct(v)}" for k, v in ap.items()) + "."]
+    if metrics.get("errors"):
+        from tlsim.perception.evaluate import error_tables
+
+        lines += error_tables({name: metrics})
     if "fps" in metrics:
         f = metrics["fps"]
         lines += ["", f"Torch CPU speed ({f['threads']} threads, {f['input']}): {f['torch_streaming']:.1f} FPS streaming, "

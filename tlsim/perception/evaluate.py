@@ -5,7 +5,8 @@
 
 Writes the JSON (keys ``map50, precision, recall, f1, by_distance {0-20, 20-50, 50-100},
 by_scenario {occluded, truncated, blurred, small, flicker}, n_frames, n_images``, plus ``ap``,
-``by_range {0-100, 100-inf}``, ``by_condition``, ``fps`` ...), a markdown table next to it
+``by_range {0-100, 100-inf}``, ``by_condition``, ``errors`` (the cause of each miss and false
+positive, :mod:`tlsim.perception.errors`), ``fps`` ...), a markdown table next to it
 (``.md``) and PNG plots in the style of the paper's figures 5-7 (``_fig5_frames.png``,
 ``_fig6_distance.png``, ``_fig7_scenario.png``). ``--compare`` evaluates more models on the
 same frames; they appear in the table and plots, and the models' frame counts form the frames
@@ -58,7 +59,7 @@ def predict_clip(model, clip, batch: int = 8, score_threshold: float = 0.01, max
             windows = torch.stack([feats[frame_window(t, cfg.frames, cfg.frame_stride)] for t in ts])
             boxes, logits = model.temporal_head(windows)
             for b, l in zip(boxes.numpy(), logits.numpy()):
-                dets.append(decode(b, l, lb, score_threshold, max_dets))
+                dets.append(decode(b, l, lb, score_threshold, max_dets, cfg.nms_iou))
     return dets
 
 
@@ -79,6 +80,7 @@ def evaluate_stream(stream, clips, policy, progress: bool = False) -> tuple[dict
 
 def _evaluate(predict, cfg, clips, policy, progress_desc: str | None) -> tuple[dict, list]:
     """``predict(clip)`` on every clip, then the metrics and breakdowns -> (result dict, records)."""
+    from tlsim.perception.errors import error_report
     from tlsim.perception.metrics import breakdowns, evaluate
 
     it = clips
@@ -90,7 +92,10 @@ def _evaluate(predict, cfg, clips, policy, progress_desc: str | None) -> tuple[d
     records = image_records(clips, dets, policy, cfg.state_set)
     res = evaluate(records, cfg.num_states, state_names=cfg.states)
     res.update(breakdowns(records, cfg.num_states, cfg.states))
+    if res["score_threshold"] is not None:
+        res["errors"] = error_report(records, cfg.num_states, cfg.states, res["score_threshold"])
     res["n_frames"] = cfg.frames
+    res["nms_iou"] = cfg.nms_iou
     return res, records
 
 
@@ -163,7 +168,10 @@ def to_json(res: dict, name: str, split: str, fps: dict | None) -> dict:
         "by_scenario": {k: _summary(v) for k, v in res["by_scenario"].items()},
         "by_condition": {k: _summary(v) for k, v in res["by_condition"].items()},
         "n_frames": res["n_frames"], "n_images": res["n_images"], "n_gt": res["n_gt"],
+        "nms_iou": res.get("nms_iou", 0.0),
     }
+    if "errors" in res:
+        out["errors"] = res["errors"]
     if fps is not None:
         out["fps"] = fps
     return out
@@ -192,12 +200,43 @@ def markdown(results: dict[str, dict]) -> str:
         for name, r in results.items():
             cells = [f"{_pct(r[key][g]['map50'])} / {_pct(r[key][g]['f1'])} ({r[key][g]['n_gt']})" for g in groups]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += error_tables(results)
     ap_names = list(next(iter(results.values()))["ap"])
     lines += ["", "**AP per state** (%)", "", "| model | " + " | ".join(ap_names) + " |",
               "| --- |" + " --- |" * len(ap_names)]
     for name, r in results.items():
         lines.append(f"| {name} | " + " | ".join(_pct(r["ap"][s]) for s in ap_names) + " |")
     return "\n".join(lines) + "\n"
+
+
+def error_tables(results: dict[str, dict]) -> list[str]:
+    """Markdown lines: the causes of misses and false positives (:mod:`tlsim.perception.errors`)
+    per model, overall and per distance bin, then each model's state confusion."""
+    from tlsim.perception.errors import FP_CAUSES, GT_CAUSES
+
+    with_errors = {n: r["errors"] for n, r in results.items() if r.get("errors")}
+    if not with_errors:
+        return []
+    lines = ["", "**Errors at the best-F1 threshold** (lights: correct / wrong state / badly boxed / missed; "
+             "false positives: duplicate / wrong state / badly boxed / background)", "",
+             "| model | subset | threshold | lights | " + " | ".join(GT_CAUSES) + " | false pos. | "
+             + " | ".join(FP_CAUSES) + " |", "| --- |" + " --- |" * (4 + len(GT_CAUSES) + len(FP_CAUSES))]
+    for name, e in with_errors.items():
+        subsets = [("all", e["all"])] + [(k, v) for g in ("by_distance", "by_range") for k, v in e.get(g, {}).items()]
+        for sub, c in subsets:
+            lines.append(f"| {name} | {sub} | {e['threshold']:.3f} | {c['n_gt']} | "
+                         + " | ".join(str(c["gt"][k]) for k in GT_CAUSES) + f" | {c['n_fp']} | "
+                         + " | ".join(str(c["fp"][k]) for k in FP_CAUSES) + " |")
+    for name, e in with_errors.items():
+        table = e["all"].get("confusion")
+        if not table:
+            continue
+        states = list(table)
+        lines += ["", f"**State confusion, {name}** (rows: true state; columns: the state of the best "
+                  "detection at IoU >= 0.5)", "", "| true \\ predicted | " + " | ".join(states) + " |",
+                  "| --- |" + " --- |" * len(states)]
+        lines += [f"| {t} | " + " | ".join(str(table[t][p]) for p in states) + " |" for t in states]
+    return lines
 
 
 _METRICS = (("map50", "mAP"), ("precision", "Precision"), ("recall", "Recall"), ("f1", "F1"))
@@ -318,6 +357,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=8, help="frames per backbone/head batch (default 8)")
     p.add_argument("--max-clips", type=int, default=0, help="evaluate only the first N clips of the split (0 = all)")
     p.add_argument("--min-visibility", type=float, default=None, help="override the model's target policy visibility")
+    p.add_argument("--nms-iou", type=float, default=None, metavar="IOU",
+                   help="override the model's same-state NMS IoU (0 = off; models/<name>/config.json's nms_iou)")
     p.add_argument("--no-fps", action="store_true", help="skip the FPS measurement")
     p.add_argument("--no-report", action="store_true", help="write only the JSON (no markdown, no plots)")
     return p
@@ -348,6 +389,8 @@ def main(argv: list[str] | None = None) -> int:
             policy = TargetPolicy(**meta.get("policy", {}))
             if args.min_visibility is not None:
                 policy = dataclasses.replace(policy, min_visibility=args.min_visibility)
+            if args.nms_iou is not None:
+                model.cfg = dataclasses.replace(model.cfg, nms_iou=args.nms_iou)
             if args.backend == "torch":
                 res, _ = evaluate_model(model, clips, policy, batch=args.batch, progress=sys.stderr.isatty())
             else:

@@ -78,7 +78,31 @@ def match_image(rec: ImageRecord, label: int, iou_thr: float = 0.5, max_dets: in
         (score order), whether each matched a real box, whether it matched an ignore region,
         and the number of real boxes of ``label``.
     """
-    gsel = rec.gt_labels == label
+    m = match_assignment(rec, label, iou_thr, max_dets)
+    return rec.det_scores[m.order], m.gt_index >= 0, m.ignored, m.n_gt
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """The greedy matching of one image and state (:func:`match_assignment`).
+
+    Attributes:
+        order: (d,) indices into the image's detections of ``label``, in score order (at most
+            ``max_dets``).
+        gt_index: (d,) index into ``rec.gt_boxes`` of the light each took, or -1.
+        ignored: (d,) bool, matched an ignore region (and no light).
+        n_gt: lights of the state.
+    """
+
+    order: np.ndarray
+    gt_index: np.ndarray
+    ignored: np.ndarray
+    n_gt: int
+
+
+def match_assignment(rec: ImageRecord, label: int, iou_thr: float = 0.5, max_dets: int = 100) -> Assignment:
+    """:func:`match_image` with the light each detection took (for error analysis)."""
+    gsel = np.nonzero(rec.gt_labels == label)[0]
     g_real = rec.gt_boxes[gsel].reshape(-1, 4)
     g = np.concatenate([g_real, rec.ignore_boxes.reshape(-1, 4)]).astype(np.float64)
     crowd = np.zeros(len(g), dtype=bool)
@@ -86,9 +110,8 @@ def match_image(rec: ImageRecord, label: int, iou_thr: float = 0.5, max_dets: in
     dsel = np.nonzero(rec.det_labels == label)[0]
     order = dsel[np.argsort(-rec.det_scores[dsel], kind="mergesort")][:max_dets]
     d = rec.det_boxes[order].reshape(-1, 4).astype(np.float64)
-    scores = rec.det_scores[order]
     ious = _iou(d, g, crowd)
-    tp = np.zeros(len(d), dtype=bool)
+    gt_index = np.full(len(d), -1, dtype=np.int64)
     ign = np.zeros(len(d), dtype=bool)
     gt_taken = np.zeros(len(g), dtype=bool)
     thr = min(iou_thr, 1 - 1e-10)
@@ -107,9 +130,9 @@ def match_image(rec: ImageRecord, label: int, iou_thr: float = 0.5, max_dets: in
         if crowd[m]:
             ign[di] = True
         else:
-            tp[di] = True
+            gt_index[di] = gsel[m]
             gt_taken[m] = True
-    return scores, tp, ign, int(len(g_real))
+    return Assignment(order, gt_index, ign, int(len(g_real)))
 
 
 def average_precision(scores: np.ndarray, tp: np.ndarray, n_gt: int) -> float:
@@ -218,6 +241,17 @@ RANGE_BINS = {"0-100": (0.0, 100.0), "100-inf": (100.0, float("inf"))}
 SCENARIOS = ("occluded", "truncated", "blurred", "small", "flicker")
 
 
+def distance_subsets(records: Sequence[ImageRecord]):
+    """``(group, bin, records)`` for each bin of :data:`DISTANCE_BINS` (group ``by_distance``)
+    and :data:`RANGE_BINS` (``by_range``), the records restricted to the lights in the bin."""
+    for group, bins in (("by_distance", DISTANCE_BINS), ("by_range", RANGE_BINS)):
+        for name, (lo, hi) in bins.items():
+            def in_bin(r, lo=lo, hi=hi):
+                d = np.asarray(r.gt_attrs.get("distance_m", np.full(len(r.gt_labels), np.nan)), dtype=np.float64)
+                return (d >= lo) & (d < hi)
+            yield group, name, restrict_gt(records, in_bin)
+
+
 def breakdowns(records: Sequence[ImageRecord], num_states: int, state_names: Sequence[str]) -> dict:
     """Metrics by distance bin, by scenario flag and by image condition.
 
@@ -227,12 +261,8 @@ def breakdowns(records: Sequence[ImageRecord], num_states: int, state_names: Seq
     """
     ev = lambda recs: evaluate(recs, num_states, state_names=state_names)  # noqa: E731
     out = {"by_distance": {}, "by_range": {}, "by_scenario": {}, "by_condition": {}}
-    for group, bins in (("by_distance", DISTANCE_BINS), ("by_range", RANGE_BINS)):
-        for name, (lo, hi) in bins.items():
-            def in_bin(r, lo=lo, hi=hi):
-                d = np.asarray(r.gt_attrs.get("distance_m", np.full(len(r.gt_labels), np.nan)), dtype=np.float64)
-                return (d >= lo) & (d < hi)
-            out[group][name] = ev(restrict_gt(records, in_bin))
+    for group, name, recs in distance_subsets(records):
+        out[group][name] = ev(recs)
     for flag in SCENARIOS:
         out["by_scenario"][flag] = ev(restrict_gt(
             records, lambda r, f=flag: np.asarray(r.gt_attrs.get(f, np.zeros(len(r.gt_labels), bool)), dtype=bool)))

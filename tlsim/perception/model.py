@@ -107,6 +107,9 @@ class VitlrConfig:
         box_range_cells: how far a box centre may sit from its query cell centre [query cells].
         box_max_px: largest box side the head can express [px].
         frame_stride: frames between two inputs (1 = consecutive 15 Hz frames).
+        nms_iou: post-processing: a detection overlapping a higher-scored one of the same state
+            at more than this IoU is dropped (0 = off, the set prediction's raw output). The
+            one-to-one training leaves a few duplicates on large, near lights.
     """
 
     name: str = "vitlr3"
@@ -130,6 +133,7 @@ class VitlrConfig:
     box_range_cells: float = 2.0
     box_max_px: float = 256.0
     frame_stride: int = 1
+    nms_iou: float = 0.0
 
     def __post_init__(self) -> None:
         cell = FEATURE_STRIDE * self.query_stride
@@ -142,6 +146,9 @@ class VitlrConfig:
                     f"model config: {key}={value} is not a positive multiple of 32 and of the query cell ({cell} px)",
                     f"use a multiple of {math.lcm(32, cell)}, e.g. 640x384",
                 )
+        if not 0.0 <= self.nms_iou < 1.0:
+            raise ConfigError(f"model config: nms_iou={self.nms_iou} is outside [0, 1)",
+                              "use 0 (off) or an IoU such as 0.6")
         if self.state_set not in STATE_SETS:
             raise ConfigError(f"model config: state_set={self.state_set!r} is unknown", "use '4' or '6'")
         for key in ("proj_kernel", "sim_kernel", "cim_kernel"):

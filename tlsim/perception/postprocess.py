@@ -16,7 +16,10 @@ The head gives per query a box ``(cx, cy, w, h)`` normalised to the input size a
 logits, the last being "no object". A query becomes one detection: its state is the argmax of
 the ``l`` state logits and its score is the sigmoid of that logit (the no-object logit is only
 trained against, it does not enter the score). One-to-one matching in training makes NMS
-unnecessary. Boxes are returned as ``xyxy`` in *source* pixels, clipped to the source image.
+unnecessary in principle; in practice the nano model leaves a few duplicates on large, near
+lights, so :func:`decode` can drop a detection that overlaps a higher-scored one of the same
+state (``nms_iou``, per model: ``VitlrConfig.nms_iou``; 0 = off). Boxes are returned as
+``xyxy`` in *source* pixels, clipped to the source image.
 """
 
 from __future__ import annotations
@@ -114,8 +117,32 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-x))
 
 
+def nms(xyxy: np.ndarray, labels: np.ndarray, iou: float) -> np.ndarray:
+    """Greedy per-label non-maximum suppression of boxes already in descending score order.
+
+    Returns the indices kept (ascending, so still in score order): a box is dropped when its IoU
+    with a kept, earlier box of the same label exceeds ``iou``.
+    """
+    xyxy = np.asarray(xyxy, dtype=np.float64).reshape(-1, 4)
+    area = np.clip(xyxy[:, 2] - xyxy[:, 0], 0, None) * np.clip(xyxy[:, 3] - xyxy[:, 1], 0, None)
+    dropped = np.zeros(len(xyxy), dtype=bool)
+    for i in range(len(xyxy)):
+        if dropped[i]:
+            continue
+        rest = np.arange(i + 1, len(xyxy))
+        rest = rest[~dropped[rest] & (labels[rest] == labels[i])]
+        if not len(rest):
+            continue
+        lt = np.maximum(xyxy[rest, :2], xyxy[i, :2])
+        rb = np.minimum(xyxy[rest, 2:], xyxy[i, 2:])
+        inter = np.clip(rb - lt, 0, None).prod(axis=1)
+        union = area[rest] + area[i] - inter
+        dropped[rest[inter > iou * np.maximum(union, 1e-12)]] = True
+    return np.nonzero(~dropped)[0]
+
+
 def decode(boxes: np.ndarray, logits: np.ndarray, letterbox: Letterbox, score_threshold: float = 0.01,
-           max_detections: int = 100) -> Detections:
+           max_detections: int = 100, nms_iou: float = 0.0) -> Detections:
     """One frame's query outputs -> :class:`Detections` in source pixels.
 
     Args:
@@ -124,6 +151,8 @@ def decode(boxes: np.ndarray, logits: np.ndarray, letterbox: Letterbox, score_th
         letterbox: the input <-> source mapping.
         score_threshold: detections scoring below it are dropped.
         max_detections: at most this many, highest scores first.
+        nms_iou: drop a detection whose IoU with a higher-scored one of the same state exceeds
+            this (0 = off).
     """
     boxes = np.asarray(boxes, dtype=np.float32)
     logits = np.asarray(logits, dtype=np.float32)
@@ -131,9 +160,13 @@ def decode(boxes: np.ndarray, logits: np.ndarray, letterbox: Letterbox, score_th
     states = state_logits.argmax(axis=1)
     scores = _sigmoid(state_logits[np.arange(len(states)), states]).astype(np.float32)
     keep = np.nonzero(scores >= score_threshold)[0]
-    keep = keep[np.argsort(-scores[keep], kind="stable")][:max_detections]
+    keep = keep[np.argsort(-scores[keep], kind="stable")]
     b = boxes[keep]
     sx, sy = np.float32(letterbox.in_w), np.float32(letterbox.in_h)
     xyxy = np.stack([(b[:, 0] - b[:, 2] / 2) * sx, (b[:, 1] - b[:, 3] / 2) * sy,
                      (b[:, 0] + b[:, 2] / 2) * sx, (b[:, 1] + b[:, 3] / 2) * sy], axis=1).reshape(-1, 4)
+    if nms_iou > 0:
+        kept = nms(xyxy, states[keep], nms_iou)
+        keep, xyxy = keep[kept], xyxy[kept]
+    keep, xyxy = keep[:max_detections], xyxy[:max_detections]
     return Detections(letterbox.boxes_to_source(xyxy), states[keep].astype(np.int64), scores[keep], keep.astype(np.int64))

@@ -122,7 +122,7 @@ class StreamingVitlr:
         self._buffer.append(self.backend.backbone(x))
         boxes, logits = self.backend.head(self.window())
         qb, ql = maps_to_queries(np.asarray(boxes, np.float32), np.asarray(logits, np.float32))
-        return decode(qb[0], ql[0], self._letterbox, self.score_threshold, self.max_detections)
+        return decode(qb[0], ql[0], self._letterbox, self.score_threshold, self.max_detections, self.cfg.nms_iou)
 
 
 def onnx_dir(model_dir: str | os.PathLike) -> Path:

@@ -1,0 +1,136 @@
+"""Where a detector's errors come from: each miss and each false positive gets one cause.
+
+mAP says how much is lost; this says why, so a training recipe can aim at the cause. At one
+score threshold (the evaluation uses the best-F1 one), detections are first matched as in
+:func:`tlsim.perception.metrics.match_assignment` (per state, greedy by score, IoU >= 0.5; ignore
+regions absorb detections). Then, in this order of precedence:
+
+Each **light that no detection of its state matched** (a false negative) is
+
+* ``state``: a detection of another state overlaps it at IoU >= 0.5 (the box was found, the
+  colour was wrong);
+* ``localization``: some detection overlaps it at ``loc_iou`` <= IoU < 0.5 (found, badly boxed);
+* ``missed``: nothing overlaps it at ``loc_iou`` or more.
+
+Each **unmatched detection** (a false positive) is
+
+* ``duplicate``: IoU >= 0.5 with a light of its state that a higher-scored detection took;
+* ``state``: IoU >= 0.5 with a light of another state;
+* ``localization``: ``loc_iou`` <= IoU < 0.5 with some light;
+* ``background``: none of these (a detection on nothing).
+
+The **confusion** table counts, for every light with a detection at IoU >= 0.5, its state
+against the state of the highest-scored such detection.
+
+Counts over subsets use the breakdown records of :func:`tlsim.perception.metrics.restrict_gt`,
+so the lights outside a subset are ignore regions there, as in the mAP breakdowns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Sequence
+
+import numpy as np
+
+from tlsim.perception.metrics import ImageRecord, _iou, distance_subsets, match_assignment
+
+GT_CAUSES = ("correct", "state", "localization", "missed")
+FP_CAUSES = ("duplicate", "state", "localization", "background")
+
+
+def _above(rec: ImageRecord, threshold: float) -> ImageRecord:
+    keep = rec.det_scores >= threshold
+    return replace(rec, det_boxes=rec.det_boxes[keep], det_labels=rec.det_labels[keep],
+                   det_scores=rec.det_scores[keep])
+
+
+def _image_causes(rec: ImageRecord, num_states: int, iou_thr: float, loc_iou: float, max_dets: int):
+    """(gt cause per light, fp causes list, [(gt state, predicted state)]) of one image."""
+    n_gt, n_det = len(rec.gt_labels), len(rec.det_labels)
+    gt_boxes = rec.gt_boxes.reshape(-1, 4).astype(np.float64)
+    det_boxes = rec.det_boxes.reshape(-1, 4).astype(np.float64)
+    # The metric's own matching, state by state, decides TP / ignored / FP.
+    matched_gt = np.zeros(n_gt, dtype=bool)
+    det_tp = np.zeros(n_det, dtype=bool)
+    det_ign = np.ones(n_det, dtype=bool)  # past max_dets the metric never sees a detection
+    for c in range(num_states):
+        m = match_assignment(rec, c, iou_thr, max_dets)
+        det_ign[m.order] = m.ignored
+        det_tp[m.order] = m.gt_index >= 0
+        matched_gt[m.gt_index[m.gt_index >= 0]] = True
+    iou = _iou(det_boxes, gt_boxes, np.zeros(n_gt, dtype=bool))  # (D, G)
+
+    gt_cause = []
+    for g in range(n_gt):
+        if matched_gt[g]:
+            gt_cause.append("correct")
+            continue
+        col = iou[:, g] if n_det else np.zeros(0)
+        other = (col >= iou_thr) & (rec.det_labels != rec.gt_labels[g])
+        if other.any():
+            gt_cause.append("state")
+        elif (col >= loc_iou).any():
+            gt_cause.append("localization")
+        else:
+            gt_cause.append("missed")
+
+    fp = []
+    for d in np.nonzero(~det_tp & ~det_ign)[0]:
+        row = iou[d] if n_gt else np.zeros(0)
+        same = rec.gt_labels == rec.det_labels[d]
+        if (row[same] >= iou_thr).any():
+            fp.append("duplicate")
+        elif (row[~same] >= iou_thr).any():
+            fp.append("state")
+        elif (row >= loc_iou).any():
+            fp.append("localization")
+        else:
+            fp.append("background")
+
+    pairs = []
+    for g in range(n_gt):
+        hits = np.nonzero(iou[:, g] >= iou_thr)[0] if n_det else np.zeros(0, dtype=int)
+        if len(hits):
+            best = hits[np.argmax(rec.det_scores[hits])]
+            pairs.append((int(rec.gt_labels[g]), int(rec.det_labels[best])))
+    return gt_cause, fp, pairs
+
+
+def count_errors(records: Sequence[ImageRecord], num_states: int, threshold: float,
+                 state_names: Sequence[str] | None = None, iou_thr: float = 0.5, loc_iou: float = 0.1,
+                 max_dets: int = 100) -> dict:
+    """Cause counts over ``records`` at score ``threshold``.
+
+    Returns ``{"gt": {cause: n for GT_CAUSES}, "fp": {cause: n for FP_CAUSES}, "n_gt", "n_fp"}``,
+    plus ``"confusion": {true state: {predicted state: n}}`` when ``state_names`` is given: the
+    lights that a detection overlaps at IoU >= ``iou_thr``, against the highest-scored such
+    detection's state.
+    """
+    gt = dict.fromkeys(GT_CAUSES, 0)
+    fp = dict.fromkeys(FP_CAUSES, 0)
+    names = list(state_names) if state_names is not None else None
+    table = {t: dict.fromkeys(names, 0) for t in names} if names else None
+    for rec in records:
+        g, f, pairs = _image_causes(_above(rec, threshold), num_states, iou_thr, loc_iou, max_dets)
+        for c in g:
+            gt[c] += 1
+        for c in f:
+            fp[c] += 1
+        if table is not None:
+            for t, p in pairs:
+                table[names[t]][names[p]] += 1
+    out = {"gt": gt, "fp": fp, "n_gt": sum(gt.values()), "n_fp": sum(fp.values())}
+    if table is not None:
+        out["confusion"] = table
+    return out
+
+
+def error_report(records: Sequence[ImageRecord], num_states: int, state_names: Sequence[str],
+                 threshold: float) -> dict:
+    """The evaluation JSON's ``errors`` block: causes overall (with the state confusion) and per
+    distance / range bin, at ``threshold`` (the evaluation uses the overall best-F1 one)."""
+    out = {"threshold": float(threshold), "all": count_errors(records, num_states, threshold, state_names)}
+    for group, name, recs in distance_subsets(records):
+        out.setdefault(group, {})[name] = count_errors(recs, num_states, threshold)
+    return out
