@@ -23,7 +23,7 @@ def test_each_light_and_false_positive_gets_its_cause():
             det=[A, A, B, SHIFTED_A, FAR_FROM_ALL], dl=[0, 0, 0, 3, 1], ds=[0.9, 0.8, 0.7, 0.6, 0.5])
     e = count_errors([r], 4, threshold=0.1)
     # A is found (red); B has only a red detection on it (green light: wrong state); C is missed.
-    assert e["gt"] == {"correct": 1, "state": 1, "localization": 0, "missed": 1}
+    assert e["gt"] == {"correct": 1, "state": 1, "low_score": 0, "localization": 0, "missed": 1}
     # second red on A: duplicate; red on B: wrong state; off near A: badly boxed; the far one: background
     assert e["fp"] == {"duplicate": 1, "state": 1, "localization": 1, "background": 1}
     assert (e["n_gt"], e["n_fp"]) == (3, 4)
@@ -34,7 +34,16 @@ def test_the_threshold_drops_detections_before_the_causes():
     low = count_errors([r], 4, threshold=0.1)
     assert low["gt"]["correct"] == 1 and low["fp"]["localization"] == 1
     high = count_errors([r], 4, threshold=0.5)
-    assert high["gt"] == {"correct": 1, "state": 0, "localization": 0, "missed": 1} and high["n_fp"] == 0
+    assert high["gt"] == {"correct": 1, "state": 0, "low_score": 0, "localization": 0, "missed": 1}
+    assert high["n_fp"] == 0
+
+
+def test_a_right_answer_under_the_threshold_is_a_low_score():
+    r = rec(gt=[A, B], labels=[0, 2], det=[A, B, B], dl=[0, 2, 1], ds=[0.3, 0.3, 0.6])
+    e = count_errors([r], 4, threshold=0.5)
+    # A: only its own red, under the threshold; B: a confident yellow outranks the quiet green
+    assert e["gt"] == {"correct": 0, "state": 1, "low_score": 1, "localization": 0, "missed": 0}
+    assert e["fp"]["state"] == 1
 
 
 def test_a_badly_boxed_light_and_ignore_regions():

@@ -9,6 +9,8 @@ Each **light that no detection of its state matched** (a false negative) is
 
 * ``state``: a detection of another state overlaps it at IoU >= 0.5 (the box was found, the
   colour was wrong);
+* ``low_score``: a detection of its state overlaps it at IoU >= 0.5 but scores under the
+  threshold (found and read right, not confidently enough);
 * ``localization``: some detection overlaps it at ``loc_iou`` <= IoU < 0.5 (found, badly boxed);
 * ``missed``: nothing overlaps it at ``loc_iou`` or more.
 
@@ -35,7 +37,7 @@ import numpy as np
 
 from tlsim.perception.metrics import ImageRecord, _iou, distance_subsets, match_assignment
 
-GT_CAUSES = ("correct", "state", "localization", "missed")
+GT_CAUSES = ("correct", "state", "low_score", "localization", "missed")
 FP_CAUSES = ("duplicate", "state", "localization", "background")
 
 
@@ -45,8 +47,12 @@ def _above(rec: ImageRecord, threshold: float) -> ImageRecord:
                    det_scores=rec.det_scores[keep])
 
 
-def _image_causes(rec: ImageRecord, num_states: int, iou_thr: float, loc_iou: float, max_dets: int):
+def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: float, loc_iou: float,
+                  max_dets: int):
     """(gt cause per light, fp causes list, [(gt state, predicted state)]) of one image."""
+    below = rec.det_boxes[rec.det_scores < threshold].reshape(-1, 4).astype(np.float64)
+    below_labels = rec.det_labels[rec.det_scores < threshold]
+    rec = _above(rec, threshold)
     n_gt, n_det = len(rec.gt_labels), len(rec.det_labels)
     gt_boxes = rec.gt_boxes.reshape(-1, 4).astype(np.float64)
     det_boxes = rec.det_boxes.reshape(-1, 4).astype(np.float64)
@@ -60,6 +66,7 @@ def _image_causes(rec: ImageRecord, num_states: int, iou_thr: float, loc_iou: fl
         det_tp[m.order] = m.gt_index >= 0
         matched_gt[m.gt_index[m.gt_index >= 0]] = True
     iou = _iou(det_boxes, gt_boxes, np.zeros(n_gt, dtype=bool))  # (D, G)
+    iou_below = _iou(below, gt_boxes, np.zeros(n_gt, dtype=bool))
 
     gt_cause = []
     for g in range(n_gt):
@@ -70,6 +77,8 @@ def _image_causes(rec: ImageRecord, num_states: int, iou_thr: float, loc_iou: fl
         other = (col >= iou_thr) & (rec.det_labels != rec.gt_labels[g])
         if other.any():
             gt_cause.append("state")
+        elif len(below) and ((iou_below[:, g] >= iou_thr) & (below_labels == rec.gt_labels[g])).any():
+            gt_cause.append("low_score")
         elif (col >= loc_iou).any():
             gt_cause.append("localization")
         else:
@@ -112,7 +121,7 @@ def count_errors(records: Sequence[ImageRecord], num_states: int, threshold: flo
     names = list(state_names) if state_names is not None else None
     table = {t: dict.fromkeys(names, 0) for t in names} if names else None
     for rec in records:
-        g, f, pairs = _image_causes(_above(rec, threshold), num_states, iou_thr, loc_iou, max_dets)
+        g, f, pairs = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
         for c in g:
             gt[c] += 1
         for c in f:

@@ -217,7 +217,7 @@ def error_tables(results: dict[str, dict]) -> list[str]:
     with_errors = {n: r["errors"] for n, r in results.items() if r.get("errors")}
     if not with_errors:
         return []
-    lines = ["", "**Errors at the best-F1 threshold** (lights: correct / wrong state / badly boxed / missed; "
+    lines = ["", "**Errors at the best-F1 threshold** (lights: correct / wrong state / right state under the threshold / badly boxed / missed; "
              "false positives: duplicate / wrong state / badly boxed / background)", "",
              "| model | subset | threshold | lights | " + " | ".join(GT_CAUSES) + " | false pos. | "
              + " | ".join(FP_CAUSES) + " |", "| --- |" + " --- |" * (4 + len(GT_CAUSES) + len(FP_CAUSES))]
