@@ -50,12 +50,13 @@ def _above(rec: ImageRecord, threshold: float) -> ImageRecord:
 def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: float, loc_iou: float,
                   max_dets: int):
     """(gt cause per light, fp causes list, [(gt state, predicted state)]) of one image."""
-    below = rec.det_boxes[rec.det_scores < threshold].reshape(-1, 4).astype(np.float64)
-    below_labels = rec.det_labels[rec.det_scores < threshold]
+    above = rec.det_scores >= threshold
+    iou_all = _iou(rec.det_boxes.reshape(-1, 4).astype(np.float64), rec.gt_boxes.reshape(-1, 4).astype(np.float64),
+                   np.zeros(len(rec.gt_labels), dtype=bool))  # (D, G), every detection
+    iou, iou_below = iou_all[above], iou_all[~above]
+    below_labels = rec.det_labels[~above]
     rec = _above(rec, threshold)
     n_gt, n_det = len(rec.gt_labels), len(rec.det_labels)
-    gt_boxes = rec.gt_boxes.reshape(-1, 4).astype(np.float64)
-    det_boxes = rec.det_boxes.reshape(-1, 4).astype(np.float64)
     # The metric's own matching, state by state, decides TP / ignored / FP.
     matched_gt = np.zeros(n_gt, dtype=bool)
     det_tp = np.zeros(n_det, dtype=bool)
@@ -65,19 +66,15 @@ def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: 
         det_ign[m.order] = m.ignored
         det_tp[m.order] = m.gt_index >= 0
         matched_gt[m.gt_index[m.gt_index >= 0]] = True
-    iou = _iou(det_boxes, gt_boxes, np.zeros(n_gt, dtype=bool))  # (D, G)
-    iou_below = _iou(below, gt_boxes, np.zeros(n_gt, dtype=bool))
 
     gt_cause = []
     for g in range(n_gt):
+        col = iou[:, g]
         if matched_gt[g]:
             gt_cause.append("correct")
-            continue
-        col = iou[:, g] if n_det else np.zeros(0)
-        other = (col >= iou_thr) & (rec.det_labels != rec.gt_labels[g])
-        if other.any():
+        elif ((col >= iou_thr) & (rec.det_labels != rec.gt_labels[g])).any():
             gt_cause.append("state")
-        elif len(below) and ((iou_below[:, g] >= iou_thr) & (below_labels == rec.gt_labels[g])).any():
+        elif ((iou_below[:, g] >= iou_thr) & (below_labels == rec.gt_labels[g])).any():
             gt_cause.append("low_score")
         elif (col >= loc_iou).any():
             gt_cause.append("localization")
@@ -86,7 +83,7 @@ def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: 
 
     fp = []
     for d in np.nonzero(~det_tp & ~det_ign)[0]:
-        row = iou[d] if n_gt else np.zeros(0)
+        row = iou[d]
         same = rec.gt_labels == rec.det_labels[d]
         if (row[same] >= iou_thr).any():
             fp.append("duplicate")
@@ -99,7 +96,7 @@ def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: 
 
     pairs = []
     for g in range(n_gt):
-        hits = np.nonzero(iou[:, g] >= iou_thr)[0] if n_det else np.zeros(0, dtype=int)
+        hits = np.nonzero(iou[:, g] >= iou_thr)[0]
         if len(hits):
             best = hits[np.argmax(rec.det_scores[hits])]
             pairs.append((int(rec.gt_labels[g]), int(rec.det_labels[best])))
