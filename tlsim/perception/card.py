@@ -72,8 +72,10 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
     if history:
         lines += ["The commands ran in this order (the later ones with `--resume` continue the same run folder).", ""]
     if config.get("train_time_s") is not None:
+        threads = train.get("threads", 1)
+        # the run's own thread count; whether the machine was shared is the card's note to tell
         lines += [f"Training time: {config['train_time_s'] / 3600:.2f} h on this project's 2-core CPU machine "
-                  "(torch 2.13 CPU, 1 thread, sharing the machine with another training run).", ""]
+                  f"(torch 2.13 CPU, {threads} thread{'s' if threads != 1 else ''}).", ""]
     if log_rows:
         keys = list(log_rows[0])
         lines += ["Validation per epoch (`log.csv`):", "", "| " + " | ".join(keys) + " |",
