@@ -120,6 +120,7 @@ def test_npu_latency_delays_the_selected_state(cross4):
 def test_vitlr3_onnx_closed_loop_is_deterministic(cross4):
     """The committed ViTLR-3 on the onnx backend drives the loop through the NPU pipeline; the
     same seed gives the same detections and the same score."""
+    from tlsim.perception.export import MIN_FPS_RV1126
     from tlsim.recognition.factory import make_recognizer
 
     scene, hdmap = cross4
@@ -131,7 +132,7 @@ def test_vitlr3_onnx_closed_loop_is_deterministic(cross4):
         loop = ClosedLoop(scene, hdmap, load_agent("stop_line"), make_recognizer("vitlr3", "onnx", threads=1), seed=0,
                           duration_s=8.0, ego=ego)
         runs.append(loop.run())
-        assert loop.pipeline is not None and 0.0 < loop.pipeline.latency_s < 1.0 / 25.0  # >= 25 FPS on RV1126
+        assert loop.pipeline is not None and 0.0 < loop.pipeline.latency_s < 1.0 / MIN_FPS_RV1126  # the deployment bar
         assert loop.pipeline.processed > 0
     a, b = runs
     dets = lambda r: [[(d.state, round(d.score, 4), tuple(round(v, 1) for v in d.box)) for d in rec.detections]  # noqa: E731
