@@ -26,8 +26,9 @@ install: $(STAMP)
 demo: install
 	$(BIN)/python -m tlsim.run --scene cross4
 
+# Two xdist workers, one per core; tests/conftest.py groups each module onto one worker.
 test: install
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup
 
 # The whole regression suite (every case, against the committed baseline; report in out/suite),
 # then the slow tests. An interrupted suite resumes: run `make suite` again.

@@ -10,6 +10,22 @@ import pytest
 from tlsim import sumo_home
 
 
+def pytest_collection_modifyitems(config, items):
+    """Group tests for ``pytest -n 2 --dist loadgroup`` (what ``make test`` runs).
+
+    A module's tests stay on one worker so its module-scoped fixtures (a trained tiny model, a
+    rendered episode) are built once, and every test of the session-scoped fast suite run
+    (``fast_run``, minutes of closed-loop episodes) shares the one worker that runs it. Those go
+    first: the longest group, started last, would leave the other worker idle at the end.
+    Without xdist the marks do nothing.
+    """
+    uses_fast_run = [("fast_run" in getattr(item, "fixturenames", ())) for item in items]
+    for item, fast in zip(items, uses_fast_run):
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group("fast_run" if fast else item.nodeid.split("::")[0]))
+    items[:] = [it for it, fast in zip(items, uses_fast_run) if fast] + [it for it, fast in zip(items, uses_fast_run) if not fast]
+
+
 @pytest.fixture(scope="session")
 def netgenerate_grid(tmp_path_factory) -> Path:
     """A 3x3 netgenerate grid with guessed traffic lights."""
