@@ -44,9 +44,16 @@ def test_ignore_lights_runs_the_red(cross4):
     assert s["score"] < 0.75
 
 
+#: The ego 116 m before the S_in_1 line, 1 s into its red (the cycle's NS straight is red from
+#: 33 s): it stops behind the queue 13 s later, so a 15 s camera episode holds the whole approach.
+NEAR_RED = {"depart_s": 34.0, "depart_pos_m": 170.0}
+
+
 def test_camera_loop_with_oracle_recognizer(cross4):
     """The full camera path: render -> oracle detections -> HD-map selector -> stop_line planner."""
-    result = _run(cross4, "stop_line", 0, 20.0, recognizer=OracleRecognizer(), duration_s=30.0)
+    scene, hdmap = cross4
+    result = ClosedLoop(scene, hdmap, load_agent("stop_line"), OracleRecognizer(), seed=0, duration_s=15.0,
+                        ego=replace(scene.spec.ego, **NEAR_RED)).run()
     s = result.summary
     assert s["red_violations"] == 0 and s["stopped_correctly"] == 1
     assert result.selector["accuracy"] > 0.8
@@ -107,8 +114,8 @@ def test_npu_latency_delays_the_selected_state(cross4):
     from tlsim.recognition.pipeline import PipelineConfig
 
     scene, hdmap = cross4
-    ego = replace(scene.spec.ego, depart_s=20.0)
-    slow = ClosedLoop(scene, hdmap, load_agent("stop_line"), OracleRecognizer(), seed=0, duration_s=30.0, ego=ego,
+    ego = replace(scene.spec.ego, **NEAR_RED)
+    slow = ClosedLoop(scene, hdmap, load_agent("stop_line"), OracleRecognizer(), seed=0, duration_s=15.0, ego=ego,
                       pipeline=PipelineConfig(capture_delay_s=0.03, npu_latency_s=0.15))
     result = slow.run()
     assert slow.pipeline.dropped > slow.pipeline.processed  # 0.15 s per frame at 15 Hz: 2 of 3 dropped

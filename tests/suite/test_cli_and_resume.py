@@ -33,7 +33,7 @@ def test_resume_and_skipped_models(tmp_path):
     src = (DEFAULT_CASES / "cross4" / "red_oracle_agent.yaml").read_text()
     (cases / "a.yaml").write_text(src)
     # The ViTLR case is cut to its first 3 simulated seconds after the ego departs: this
-    # test is about resuming, and the full case already runs in the fast subset.
+    # test is about resuming; the full episode is test_cli's run of the same scenario.
     vit_src = (DEFAULT_CASES / "vitlr" / "vitlr3_onnx_cross4_red_arrival.yaml").read_text()
     assert "duration_s: 30" in vit_src
     (cases / "v.yaml").write_text(vit_src.replace("duration_s: 30", "duration_s: 3"))

@@ -7,7 +7,6 @@ perception: vitlr3
 backend: rknn
 group: nominal
 tags: [vitlr, rknn]
-fast: true
 duration_s: 30
 ego: {depart_s: 20.0}
 exercises: {arrival: red}
