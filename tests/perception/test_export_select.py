@@ -72,3 +72,16 @@ def test_the_budget_is_a_loss_and_a_frame_rate():
     assert choose_quantization([_row("a", -0.9, 30.0), _row("slow", 0.0, 20.0)])["setting"] == "a"
     # none within it: the one that loses least
     assert choose_quantization([_row("a", -3.0, 37.0), _row("b", -1.5, 31.0)])["setting"] == "b"
+
+
+def test_quantization_candidates_from_the_cli_options():
+    from tlsim.perception.export import quantization_candidates
+
+    plain = quantization_candidates("normal,mmse")
+    assert [c["algorithm"] for c in plain] == ["normal", "mmse"] and not any(c.get("head_fp16") for c in plain)
+    also = quantization_candidates("normal", fp16_through="dark3", head_fp16="also")
+    assert [(c.get("fp16_through", ""), c.get("head_fp16", "")) for c in also] == [
+        ("", ""), ("dark3", ""), ("", "outputs"), ("dark3", "outputs")]
+    only = quantization_candidates("", fp16_through="dark3,dark4", fp16_from="dark3", head_fp16="only")
+    assert [(c["fp16_from"], c["fp16_through"], c["head_fp16"]) for c in only] == [
+        ("dark3", "dark3", "outputs"), ("dark3", "dark4", "outputs")]

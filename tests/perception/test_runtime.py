@@ -232,6 +232,14 @@ def test_rknn_custom_hybrid_keeps_chosen_layers_in_float16(stld_root, model_dir)
     assert any(n.startswith("/box_head/") for n in fp16_nodes(folder / "head.onnx", quant))
     with pytest.raises(RknnBuildError, match="not a backbone stage"):
         fp16_spans(folder / "backbone.onnx", {"fp16_through": "dark9"})
+    # fp16_from: the span starts at the stage's input (the previous stage's output), not the frame.
+    only3 = {"fp16_from": "dark3", "fp16_through": "dark3"}
+    [(start, end)] = fp16_spans(folder / "backbone.onnx", only3)
+    assert start.startswith("/darknet/dark2/") and end.startswith("/darknet/dark3/")
+    nodes3 = fp16_nodes(folder / "backbone.onnx", only3)
+    assert nodes3 and all(n.startswith("/darknet/dark3/") for n in nodes3) and nodes3 < nodes
+    with pytest.raises(RknnBuildError, match="does not come before"):
+        fp16_spans(folder / "backbone.onnx", {"fp16_from": "dark3", "fp16_through": "dark2"})
     feats = [ref.backbone(xs[0])] * model.cfg.frames
     plain = RknnBackend.build(model, model_dir)
     hybrid = RknnBackend.build(model, model_dir, quant=quant)
@@ -250,3 +258,4 @@ def test_rknn_custom_hybrid_keeps_chosen_layers_in_float16(stld_root, model_dir)
     est = lambda q: npu.estimate(folder, model.cfg.frames, "rv1126", quant=q)["ms"]  # noqa: E731
     assert est({}) < est({"fp16_through": "stem"}) < est({"fp16_through": "dark2"}) < est({"fp16_through": "dark3"})
     assert est({}) < est({"head_fp16": "outputs"})
+    assert est({}) < est(only3) < est({"fp16_through": "dark3"})

@@ -166,7 +166,8 @@ def select_quantization(model, model_dir, clips, policy, candidates, progress=pr
         res, _ = evaluate_stream(StreamingVitlr(backend, model.cfg, 0.01, 100), clips, policy)
         backend.release()
         label = quant["algorithm"] + (" + auto hybrid" if quant.get("auto_hybrid") else "") \
-            + (f" + fp16 through {quant['fp16_through']}" if quant.get("fp16_through") else "") \
+            + (f" + fp16 {quant['fp16_from']} through {quant['fp16_through']}" if quant.get("fp16_from")
+               else f" + fp16 through {quant['fp16_through']}" if quant.get("fp16_through") else "") \
             + (" + fp16 head outputs" if quant.get("head_fp16") else "")
         fps = npu.estimate(onnx_dir(model_dir), model.cfg.frames, "rv1126", quant=quant)["fps"]
         row = {"setting": label, **quant, "map50": res["map50"], "f1": res["f1"],
@@ -194,6 +195,27 @@ def choose_quantization(rows: list[dict]) -> dict:
     return max(rows, key=lambda r: r["delta_points"])
 
 
+def quantization_candidates(algorithms: str, hybrid: bool = False, fp16_through: str = "", fp16_from: str = "",
+                            head_fp16: str = "") -> list[dict]:
+    """The settings the export measures, from its CLI options (comma-separated lists as strings).
+
+    One plain INT8 build per algorithm, rknn's automatic hybrid if ``hybrid``, one custom hybrid
+    per ``fp16_through`` stage (starting at ``fp16_from``, or the frame); ``head_fp16`` ``"also"``
+    adds each of them with the head outputs in float16, ``"only"`` keeps just those.
+    """
+    cands = [{"algorithm": a.strip(), "method": "channel", "auto_hybrid": False} for a in algorithms.split(",") if a.strip()]
+    if hybrid:
+        cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": True})
+    for stage in (x.strip() for x in fp16_through.split(",") if x.strip()):
+        cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": stage,
+                      "fp16_from": fp16_from})
+    if head_fp16 not in ("", "also", "only"):
+        raise ValueError(f"head_fp16 {head_fp16!r}: expected '', 'also' or 'only'")
+    if head_fp16:
+        cands = (cands if head_fp16 == "also" else []) + [{**c, "head_fp16": "outputs"} for c in cands]
+    return cands
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m tlsim.perception.export --model models/vitlr3 [--rknn] [--data data/stld]``.
 
@@ -219,8 +241,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hybrid", action="store_true", help="also try rknn's automatic hybrid quantization")
     p.add_argument("--fp16-through", default="", help="also try custom hybrid builds keeping the backbone in float16 "
                    "from the frame through each of these stages, comma-separated (e.g. stem,dark2,dark3)")
-    p.add_argument("--head-fp16", action="store_true", help="try every candidate also with the head's box and state "
-                   "outputs in float16 (custom hybrid)")
+    p.add_argument("--fp16-from", default="", help="with --fp16-through: start those float16 spans at this stage "
+                   "instead of the frame (e.g. --fp16-from dark3 --fp16-through dark3 keeps only dark3 in float16)")
+    p.add_argument("--head-fp16", nargs="?", const="also", default="", choices=("also", "only"),
+                   help="try every candidate also (or 'only') with the head's box and state outputs in float16 "
+                   "(custom hybrid)")
     p.add_argument("--threads", type=int, default=2)
     args = p.parse_args(argv)
     try:
@@ -248,14 +273,8 @@ def main(argv: list[str] | None = None) -> int:
             if not clips:
                 raise TlsimError(f"{args.data} has no validation clips", "pass --data with a generated dataset")
             policy = TargetPolicy(**meta.get("policy", {}))
-            cands = [{"algorithm": a.strip(), "method": "channel", "auto_hybrid": False}
-                     for a in args.algorithms.split(",") if a.strip()]
-            if args.hybrid:
-                cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": True})
-            for stage in (x.strip() for x in args.fp16_through.split(",") if x.strip()):
-                cands.append({"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": stage})
-            if args.head_fp16:
-                cands += [{**c, "head_fp16": "outputs"} for c in cands]
+            cands = quantization_candidates(args.algorithms, args.hybrid, args.fp16_through, args.fp16_from,
+                                            args.head_fp16)
             t0 = _time.perf_counter()
             chosen, rows = select_quantization(model, args.model, clips, policy, cands)
             rdir = Path(args.model) / "rknn"

@@ -38,10 +38,12 @@ from tlsim.errors import TlsimError
 TARGET = "rv1126b"
 CALIB_DIR = Path(__file__).resolve().parents[2] / "models" / "calib"
 QUANT_FILE = "quant.json"
-DEFAULT_QUANT = {"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": "", "head_fp16": ""}
+DEFAULT_QUANT = {"algorithm": "normal", "method": "channel", "auto_hybrid": False, "fp16_through": "", "head_fp16": "",
+                 "fp16_from": ""}
 #: Backbone stages, input first, that custom hybrid quantization can keep in float16: with
-#: ``fp16_through = "dark2"`` every layer from the frame through the end of dark2 runs in float16.
-FP16_STAGES = ("stem", "dark2", "dark3")
+#: ``fp16_through = "dark2"`` every layer from the frame through the end of dark2 runs in float16;
+#: with ``fp16_from = "dark2"`` as well, only dark2's layers do (the stem stays INT8).
+FP16_STAGES = ("stem", "dark2", "dark3", "dark4")
 ALGORITHMS = ("normal", "kl_divergence", "mmse")
 
 
@@ -164,27 +166,32 @@ def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> t
 def fp16_spans(onnx_path: Path, quant: dict) -> list[list[str]]:
     """The ``[input, output]`` tensor-name pairs that custom hybrid quantization keeps in float16.
 
-    * backbone, ``fp16_through`` (a stage of :data:`FP16_STAGES`, or ''): from the frame through
-      the end of that stage;
+    * backbone, ``fp16_through`` (a stage of :data:`FP16_STAGES`, or ''): from the frame (or from
+      the start of stage ``fp16_from``) through the end of that stage;
     * head, ``head_fp16`` (``"outputs"`` or ''): the last decoder norm and the box and state
       heads, through the outputs. An INT8 output costs the boxes their precision: normalised
       coordinates in 256 steps are 2.5 px at 640 px, as much as a distant light is wide.
 
     A graph without the named part (the head has no backbone stages) gives no span for it.
     """
-    through, head = _fp16_settings(quant)
-    return _spans(_graph(onnx_path), through, head) if through or head else []
+    start, through, head = _fp16_settings(quant)
+    return _spans(_graph(onnx_path), through, head, start) if through or head else []
 
 
-def _fp16_settings(quant: dict) -> tuple[str, str]:
-    """``(fp16_through, head_fp16)`` of ``quant``, checked."""
+def _fp16_settings(quant: dict) -> tuple[str, str, str]:
+    """``(fp16_from, fp16_through, head_fp16)`` of ``quant``, checked."""
+    start = quant.get("fp16_from", "")
     through = quant.get("fp16_through", "")
     head = quant.get("head_fp16", "")
-    if through and through not in FP16_STAGES:
-        raise RknnBuildError(f"fp16_through {through!r} is not a backbone stage", f"use one of {', '.join(FP16_STAGES)} or ''")
+    for key, stage in (("fp16_from", start), ("fp16_through", through)):
+        if stage and stage not in FP16_STAGES:
+            raise RknnBuildError(f"{key} {stage!r} is not a backbone stage", f"use one of {', '.join(FP16_STAGES)} or ''")
+    if start and (not through or FP16_STAGES.index(start) > FP16_STAGES.index(through)):
+        raise RknnBuildError(f"fp16_from {start!r} does not come before fp16_through {through!r}",
+                             "set fp16_through to fp16_from's stage or a later one")
     if head not in ("", "outputs"):
         raise RknnBuildError(f"head_fp16 {head!r} is unknown", "use 'outputs' or ''")
-    return through, head
+    return start, through, head
 
 
 def _graph(onnx_path: Path):
@@ -193,12 +200,15 @@ def _graph(onnx_path: Path):
     return onnx.load(str(onnx_path), load_external_data=False).graph
 
 
-def _spans(graph, through: str, head: str) -> list[list[str]]:
+def _spans(graph, through: str, head: str, start: str = "") -> list[list[str]]:
     spans = []
     if through:
         last = [n.output[0] for n in graph.node if n.name.startswith(f"/darknet/{through}/")]
-        if last:
-            spans.append([graph.input[0].name, last[-1]])
+        # The stages run in sequence: the first node of stage ``start`` reads the previous stage's output.
+        first = next((n.input[0] for n in graph.node if n.name.startswith(f"/darknet/{start}/")), None) if start else \
+            graph.input[0].name
+        if last and first is not None:
+            spans.append([first, last[-1]])
     if head:
         # From the last decoder layer's output, before its LayerNorm (rknn fuses the norm's
         # transposes away, so their tensors cannot name a span), through both heads.
@@ -214,11 +224,11 @@ def _spans(graph, through: str, head: str) -> list[list[str]]:
 
 def fp16_nodes(onnx_path: Path, quant: dict) -> set[str]:
     """Names of the ONNX nodes inside :func:`fp16_spans` (after each span's input, up to its output)."""
-    through, head = _fp16_settings(quant)
+    start, through, head = _fp16_settings(quant)
     if not through and not head:
         return set()
     graph = _graph(onnx_path)
-    spans = _spans(graph, through, head)
+    spans = _spans(graph, through, head, start)
     producer = {o: n for n in graph.node for o in n.output}
     inside: set[str] = set()
     for start, end in spans:
