@@ -19,11 +19,13 @@ def pytest_collection_modifyitems(config, items):
     first: the longest group, started last, would leave the other worker idle at the end.
     Without xdist the marks do nothing.
     """
-    uses_fast_run = [("fast_run" in getattr(item, "fixturenames", ())) for item in items]
-    for item, fast in zip(items, uses_fast_run):
+    def fast(item) -> bool:
+        return "fast_run" in getattr(item, "fixturenames", ())
+
+    for item in items:
         if item.get_closest_marker("xdist_group") is None:
-            item.add_marker(pytest.mark.xdist_group("fast_run" if fast else item.nodeid.split("::")[0]))
-    items[:] = [it for it, fast in zip(items, uses_fast_run) if fast] + [it for it, fast in zip(items, uses_fast_run) if not fast]
+            item.add_marker(pytest.mark.xdist_group("fast_run" if fast(item) else item.nodeid.split("::")[0]))
+    items.sort(key=lambda item: not fast(item))  # stable: the fast-run tests first, the rest in order
 
 
 @pytest.fixture(scope="session")

@@ -19,9 +19,9 @@ def cross4():
     return scene, HDMap.from_scene(scene)
 
 
-def _run(cross4, agent, seed, depart_s, recognizer=None, duration_s=60.0):
+def _run(cross4, agent, seed, depart_s, recognizer=None, duration_s=60.0, **ego_fields):
     scene, hdmap = cross4
-    ego = replace(scene.spec.ego, depart_s=depart_s)
+    ego = replace(scene.spec.ego, depart_s=depart_s, **ego_fields)
     return ClosedLoop(scene, hdmap, load_agent(agent), recognizer, seed=seed, duration_s=duration_s, ego=ego).run()
 
 
@@ -51,9 +51,7 @@ NEAR_RED = {"depart_s": 34.0, "depart_pos_m": 170.0}
 
 def test_camera_loop_with_oracle_recognizer(cross4):
     """The full camera path: render -> oracle detections -> HD-map selector -> stop_line planner."""
-    scene, hdmap = cross4
-    result = ClosedLoop(scene, hdmap, load_agent("stop_line"), OracleRecognizer(), seed=0, duration_s=15.0,
-                        ego=replace(scene.spec.ego, **NEAR_RED)).run()
+    result = _run(cross4, "stop_line", 0, recognizer=OracleRecognizer(), duration_s=15.0, **NEAR_RED)
     s = result.summary
     assert s["red_violations"] == 0 and s["stopped_correctly"] == 1
     assert result.selector["accuracy"] > 0.8
