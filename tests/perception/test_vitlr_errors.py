@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tlsim.perception.errors import count_errors, error_report
+from tlsim.perception.errors import LIGHT_COLUMNS, count_errors, error_report, light_rows
 from tlsim.perception.metrics import ImageRecord, evaluate
 
 A, B, C = [10, 10, 20, 40], [50, 10, 60, 40], [100, 10, 110, 40]
@@ -79,3 +79,20 @@ def test_report_bins_and_confusion():
     assert rep["by_distance"]["50-100"]["n_gt"] == 0
     conf = rep["all"]["confusion"]
     assert conf["red"]["red"] == 1 and conf["off"]["green"] == 1 and sum(map(sum, (v.values() for v in conf.values()))) == 2
+
+
+def test_light_rows_name_each_lights_cause_overlap_and_scores():
+    r = rec(gt=[A, B, C], labels=[0, 2, 1], det=[A, B, B, SHIFTED_A], dl=[0, 2, 1, 3], ds=[0.9, 0.3, 0.6, 0.05],
+            dist=[8.0, 30.0, 140.0])
+    r.gt_attrs["occluded"] = np.array([False, True, False])
+    rows = light_rows([r], 4, ["red", "yellow", "green", "off"], threshold=0.5)
+    assert [tuple(row) for row in rows] == [LIGHT_COLUMNS] * 3
+    a, b, c = rows
+    assert (a["cause"], a["state"], a["best_iou"], a["best_iou_state"], a["state_score"]) == ("correct", "red", 1.0, "red", 0.9)
+    # B: a confident yellow and a quiet green overlap it; the green's score is the one that failed
+    assert (b["cause"], b["best_iou_score"] in (0.3, 0.6), b["state_score"], b["occluded"]) == ("state", True, 0.3, 1)
+    assert (c["cause"], c["best_iou"], c["state_score"], c["distance_m"]) == ("missed", "", "", 140.0)
+    assert (a["box_w_px"], a["box_h_px"]) == (10.0, 30.0) and a["truncated"] == ""
+    # the causes are the ones count_errors counts
+    counted = count_errors([r], 4, threshold=0.5)["gt"]
+    assert {k: sum(row["cause"] == k for row in rows) for k in counted} == counted

@@ -119,8 +119,13 @@ def test_evaluate_cli_json_and_report(stld_root, two_models, tmp_path, capsys):
     assert "Errors at the best-F1 threshold" in (tmp_path / "eval" / "vitlr3.md").read_text()
     nms_path = tmp_path / "eval" / "nms.json"
     assert evaluate_cli.main(["--model", str(vitlr3), "--data", str(stld_root), "--split", "test", "--json",
-                              str(nms_path), "--threads", "1", "--no-fps", "--no-report", "--nms-iou", "0.5"]) == 0
-    assert json.loads(nms_path.read_text())["nms_iou"] == 0.5
+                              str(nms_path), "--threads", "1", "--no-fps", "--no-report", "--nms-iou", "0.5",
+                              "--lights", str(tmp_path / "lights.csv")]) == 0
+    nms_res = json.loads(nms_path.read_text())
+    assert nms_res["nms_iou"] == 0.5
+    lights = list(csv.DictReader((tmp_path / "lights.csv").open()))
+    assert len(lights) == nms_res["n_gt"] and lights[0]["clip"] and lights[0]["frame"].isdigit()
+    assert sum(r["cause"] == "correct" for r in lights) == nms_res["errors"]["all"]["gt"]["correct"]
     capsys.readouterr()
     assert evaluate_cli.main(["--model", str(tmp_path), "--data", str(stld_root), "--json", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -35,7 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tlsim.perception.metrics import ImageRecord, _iou, distance_subsets, match_assignment
+from tlsim.perception.metrics import SCENARIOS, ImageRecord, _iou, distance_subsets, match_assignment
 
 GT_CAUSES = ("correct", "state", "low_score", "localization", "missed")
 FP_CAUSES = ("duplicate", "state", "localization", "background")
@@ -140,3 +140,45 @@ def error_report(records: Sequence[ImageRecord], num_states: int, state_names: S
     for group, name, recs in distance_subsets(records):
         out.setdefault(group, {})[name] = count_errors(recs, num_states, threshold)
     return out
+
+
+#: Columns of :func:`light_rows`, in order (the ``--lights`` CSV of ``evaluate``).
+LIGHT_COLUMNS = ("image_id", "light", "state", "cause", "distance_m", "box_w_px", "box_h_px", *SCENARIOS,
+                 "best_iou", "best_iou_state", "best_iou_score", "state_score")
+
+
+def light_rows(records: Sequence[ImageRecord], num_states: int, state_names: Sequence[str], threshold: float,
+               iou_thr: float = 0.5, loc_iou: float = 0.1, max_dets: int = 100) -> list[dict]:
+    """One row per ground-truth light of ``records``: what happened to it at ``threshold``.
+
+    Keys are :data:`LIGHT_COLUMNS`: ``cause`` is its :data:`GT_CAUSES` entry (as counted by
+    :func:`count_errors`); ``best_iou`` the highest IoU of any detection (of any score, any
+    state) with it, and ``best_iou_state`` / ``best_iou_score`` that detection's state and score
+    (empty when none overlaps); ``state_score`` the highest score of a detection of the light's
+    own state at IoU >= ``iou_thr`` (empty when none), the score that decides a ``low_score``
+    light. Flags and ``distance_m`` come from the record's ``gt_attrs`` (empty when absent).
+    """
+    names = list(state_names)
+    rows = []
+    for rec in records:
+        causes, _, _ = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
+        gt = rec.gt_boxes.reshape(-1, 4).astype(np.float64)
+        iou = _iou(rec.det_boxes.reshape(-1, 4).astype(np.float64), gt, np.zeros(len(gt), dtype=bool))
+        for g, cause in enumerate(causes):
+            attr = {k: np.asarray(v).reshape(-1)[g] for k, v in rec.gt_attrs.items()}
+            row = {"image_id": int(rec.image_id), "light": g, "state": names[int(rec.gt_labels[g])], "cause": cause,
+                   "distance_m": "" if "distance_m" not in attr else round(float(attr["distance_m"]), 2),
+                   "box_w_px": round(float(gt[g, 2] - gt[g, 0]), 1), "box_h_px": round(float(gt[g, 3] - gt[g, 1]), 1)}
+            for f in SCENARIOS:
+                row[f] = "" if f not in attr else int(bool(attr[f]))
+            col = iou[:, g] if len(iou) else np.zeros(0)
+            if len(col) and col.max() > 0:
+                d = int(np.argmax(col))
+                row.update(best_iou=round(float(col[d]), 3), best_iou_state=names[int(rec.det_labels[d])],
+                           best_iou_score=round(float(rec.det_scores[d]), 4))
+            else:
+                row.update(best_iou="", best_iou_state="", best_iou_score="")
+            own = (col >= iou_thr) & (rec.det_labels == rec.gt_labels[g]) if len(col) else np.zeros(0, dtype=bool)
+            row["state_score"] = round(float(rec.det_scores[own].max()), 4) if own.any() else ""
+            rows.append(row)
+    return rows

@@ -8,7 +8,8 @@ by_scenario {occluded, truncated, blurred, small, flicker}, n_frames, n_images``
 ``by_range {0-100, 100-inf}``, ``by_condition``, ``errors`` (the cause of each miss and false
 positive, :mod:`tlsim.perception.errors`), ``fps`` ...), a markdown table next to it
 (``.md``) and PNG plots in the style of the paper's figures 5-7 (``_fig5_frames.png``,
-``_fig6_distance.png``, ``_fig7_scenario.png``). ``--compare`` evaluates more models on the
+``_fig6_distance.png``, ``_fig7_scenario.png``); ``--lights CSV`` adds one row per labelled
+light (:func:`tlsim.perception.errors.light_rows`). ``--compare`` evaluates more models on the
 same frames; they appear in the table and plots, and the models' frame counts form the frames
 sweep (figure 5).
 
@@ -150,6 +151,34 @@ def measure_fps(model, threads: int | None = None, iters: int = 10) -> dict:
 
 
 # -- report ----------------------------------------------------------------------------------------
+
+
+def light_table(clips, records, res: dict, cfg) -> list[dict]:
+    """Rows of :func:`tlsim.perception.errors.light_rows` at the result's best-F1 threshold, each
+    led by its ``clip`` id and ``frame`` index (records numbered from 0 by :func:`image_records`)."""
+    from tlsim.perception.errors import light_rows
+
+    where = [(c.clip_id, t) for c in clips for t in range(len(c.frames))]
+    thr = res["score_threshold"] if res["score_threshold"] is not None else 1.0
+    rows = light_rows(records, cfg.num_states, cfg.states, thr)
+    for r in rows:
+        r["clip"], r["frame"] = where[r["image_id"]]
+    return rows
+
+
+def write_lights_csv(path: Path, rows: list[dict]) -> None:
+    """``rows`` of :func:`light_table` as CSV (atomic write)."""
+    import csv
+    import io
+
+    from tlsim.fsutil import atomic_write_text
+    from tlsim.perception.errors import LIGHT_COLUMNS
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=["clip", "frame", *LIGHT_COLUMNS], lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
 
 
 def _summary(res: dict) -> dict:
@@ -361,6 +390,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override the model's same-state NMS IoU (0 = off; models/<name>/config.json's nms_iou)")
     p.add_argument("--no-fps", action="store_true", help="skip the FPS measurement")
     p.add_argument("--no-report", action="store_true", help="write only the JSON (no markdown, no plots)")
+    p.add_argument("--lights", default="", metavar="CSV",
+                   help="also write one row per labelled light of --model: its clip, frame, distance, flags and "
+                        "what happened to it at the best-F1 threshold (cause, best overlap and scores)")
     return p
 
 
@@ -384,6 +416,7 @@ def main(argv: list[str] | None = None) -> int:
         if not clips:
             raise TlsimError(f"split '{args.split}' of {args.data} has no clips", "check the dataset's splits.json")
         results = {}
+        lights_rows = None
         for i, d in enumerate([args.model] + list(args.compare)):
             model, meta = load_model_dir(d)
             policy = TargetPolicy(**meta.get("policy", {}))
@@ -392,14 +425,16 @@ def main(argv: list[str] | None = None) -> int:
             if args.nms_iou is not None:
                 model.cfg = dataclasses.replace(model.cfg, nms_iou=args.nms_iou)
             if args.backend == "torch":
-                res, _ = evaluate_model(model, clips, policy, batch=args.batch, progress=sys.stderr.isatty())
+                res, records = evaluate_model(model, clips, policy, batch=args.batch, progress=sys.stderr.isatty())
             else:
                 from tlsim.perception.runtime import StreamingVitlr, make_backend
 
                 backend = make_backend(args.backend, model, d, threads=args.threads,
                                        progress=lambda m: print(m, file=sys.stderr))
                 stream = StreamingVitlr(backend, model.cfg, score_threshold=0.01, max_detections=100)
-                res, _ = evaluate_stream(stream, clips, policy, progress=sys.stderr.isatty())
+                res, records = evaluate_stream(stream, clips, policy, progress=sys.stderr.isatty())
+            if i == 0 and args.lights:
+                lights_rows = light_table(clips, records, res, model.cfg)
             fps = None if args.no_fps else measure_fps(model, args.threads)
             name = model.cfg.name if model.cfg.name not in results else f"{model.cfg.name}:{d}"
             results[name] = to_json(res, name, args.split, fps)
@@ -411,6 +446,8 @@ def main(argv: list[str] | None = None) -> int:
         atomic_write_text(json_path, json.dumps(out, indent=1) + "\n")
         if not args.no_report:
             write_report(results, json_path)
+        if lights_rows is not None:
+            write_lights_csv(Path(args.lights), lights_rows)
         print(markdown(results))
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
