@@ -112,6 +112,12 @@ def stld_root(tmp_path_factory) -> Path:
     return write_synthetic_stld(tmp_path_factory.mktemp("stld"))
 
 
+@pytest.fixture
+def write_stld():
+    """:func:`write_synthetic_stld`, for tests that need a dataset of their own."""
+    return write_synthetic_stld
+
+
 @pytest.fixture(autouse=True)
 def _few_threads():
     """Keep the tests light on the shared 2-core machine."""

@@ -83,6 +83,33 @@ def test_train_cli_outputs_and_errors(stld_root, tmp_path, capsys):
     assert "query_strid" in capsys.readouterr().err
 
 
+def test_extra_data_joins_the_train_split_only(stld_root, write_stld, tmp_path, capsys):
+    extra = tmp_path / "stld_near"
+    ids = [f"c{i:05d}" for i in range(3)]
+    write_stld(extra, n_clips=3, seed=7, splits={"train": ids, "val": [], "test": []})
+    cfg = train_cli.TrainConfig(data=str(stld_root), extra_data=f"{extra}, ")
+    clips = train_cli.extra_train_clips(cfg)
+    assert [c.clip_id for c in clips] == [f"stld_near/{i}" for i in ids]
+    n_main = sum(len(c.frames) for c in read_stld(stld_root, "train"))
+    n_extra = sum(len(c.frames) for c in clips)
+    capsys.readouterr()
+    assert train_cli.main(_args(stld_root, tmp_path / "run", "--max-steps", "2", "--crop", "0",
+                                "--extra-data", str(extra))) == 0
+    assert f"{n_main + n_extra} train frames" in capsys.readouterr().err
+    meta = json.loads((tmp_path / "run" / "model" / "config.json").read_text())
+    assert meta["train"]["extra_data"] == str(extra) and "--extra-data" in meta["command"]
+    # a resume must read the same data; the main folder, or an empty train split, is refused
+    assert train_cli.main(_args(stld_root, tmp_path / "run", "--max-steps", "3", "--crop", "0", "--resume")) == 2
+    assert "--extra-data" in capsys.readouterr().err
+    assert train_cli.main(_args(stld_root, tmp_path / "x", "--extra-data", str(stld_root))) == 2
+    assert "is --data itself" in capsys.readouterr().err
+    empty = tmp_path / "empty"
+    write_stld(empty, n_clips=2, seed=8, splits={"train": [], "val": ids[:2], "test": []})
+    assert train_cli.main(_args(stld_root, tmp_path / "y", "--extra-data", str(empty))) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "train split is empty" in err[0] and "fix:" in err[0]
+
+
 @pytest.fixture(scope="module")
 def two_models(stld_root, tmp_path_factory):
     base = tmp_path_factory.mktemp("models")

@@ -4,7 +4,8 @@ import json
 
 import pytest
 
-from tlsim.render.dataset import generate, plan_clip, render_one
+from tlsim.errors import TlsimError
+from tlsim.render.dataset import generate, main, plan_clip, render_one
 
 
 @pytest.fixture(scope="module")
@@ -59,3 +60,46 @@ def test_plans_vary_the_conditions():
     assert any(p.time_of_day_h > 20 or p.time_of_day_h < 5 for p in plans)
     assert {p.signal_mode for p in plans} == {"normal", "off", "blink"}
     assert any(p.glare for p in plans) and any(p.ev_mean >= 1.5 for p in plans)
+
+
+def test_the_default_plan_stream_is_unchanged():
+    """data/stld (seed 0) must regenerate as trained and evaluated: clip 197 is a dark signal."""
+    p = plan_clip(0, 197)
+    assert (p.seed, p.scene, p.signal_mode, p.approach_m) == (601384250, "cross4", "off", 37.686429851193346)
+
+
+def test_near_rare_mix_moves_only_distance_and_signal_mode():
+    default = [plan_clip(3, i) for i in range(300)]
+    near = [plan_clip(3, i, mix="near-rare") for i in range(300)]
+    for d, n in zip(default, near):
+        assert (n.seed, n.scene, n.time_of_day_h, n.flicker, n.weather) == (d.seed, d.scene, d.time_of_day_h, d.flicker, d.weather)
+        assert 12 <= n.approach_m <= 80
+    share_near = sum(n.approach_m < 45 for n in near) / len(near)
+    share_dark = sum(n.signal_mode != "normal" for n in near) / len(near)
+    assert 0.65 < share_near < 0.85 and 0.5 < share_dark < 0.7
+    assert sum(d.signal_mode != "normal" for d in default) / len(default) < 0.25
+    with pytest.raises(TlsimError, match="mix 'far'"):
+        plan_clip(3, 0, mix="far")
+
+
+def test_train_only_extra_data_and_its_identity(tiny, tmp_path, capsys):
+    out = tmp_path / "near"
+    stats = generate(str(out), clips=2, frames=2, seed=5, workers=1, mix="near-rare", train_only=True)
+    splits = json.loads((out / "splits.json").read_text())
+    assert splits == {"train": ["c00000", "c00001"], "val": [], "test": []}
+    assert stats["train"]["clips"] == 2 and stats["val"]["clips"] == 0
+    assert json.loads((out / "dataset.json").read_text()) == {"seed": 5, "frames_per_clip": 2, "mix": "near-rare",
+                                                              "train_only": True}
+    assert "--mix near-rare --train-only" in (out / "card.md").read_text()
+    labels = json.loads((out / "clips" / "c00001" / "labels.json").read_text())
+    assert labels["plan"]["approach_m"] == plan_clip(5, 1, labels["attempt"], "near-rare").approach_m
+    # resuming with other flags is refused before anything is rendered, in the old folder too
+    with pytest.raises(TlsimError, match="mix 'near-rare', not 'default'"):
+        generate(str(out), clips=3, frames=2, seed=5, workers=1)
+    tiny_out, _ = tiny
+    capsys.readouterr()
+    assert main(["--out", str(tiny_out), "--clips", "3", "--frames-per-clip", "4", "--seed", "11", "--mix",
+                 "near-rare", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mix 'default', not 'near-rare'" in err[0] and "another --out" in err[0]
+    assert not (tiny_out / "clips" / "c00003").exists()

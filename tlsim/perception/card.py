@@ -60,7 +60,9 @@ def _pct(v) -> str:
 
 
 def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log_rows: list[dict], note: str,
-                  history: list[str] = ()) -> str:
+                  history: list[str] = (), extra_cards: dict[str, str] | None = None) -> str:
+    """The model card. ``extra_cards`` maps each ``--extra-data`` folder of the training run to
+    its dataset card text, so the card names how that data was made too."""
     train = config.get("train", {})
     cmd = config.get("command") or train.get("command") or ""
     lines = [f"# {name}", "", note.strip() if note else "", "",
@@ -82,8 +84,11 @@ def card_markdown(name: str, config: dict, metrics: dict, dataset_card: str, log
                   "| " + " | ".join("---" for _ in keys) + " |"]
         lines += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in log_rows]
         lines += [""]
-    lines += ["## Data", "", dataset_card.strip().splitlines()[2] if dataset_card else "", "",
-              EVAL_HEADER, "", "```",
+    lines += ["## Data", "", dataset_card.strip().splitlines()[2] if dataset_card else "", ""]
+    for folder, text in (extra_cards or {}).items():
+        made = text.strip().splitlines()[2] if text.strip() else "(its card.md is missing)"
+        lines += [f"Extra training data (`--extra-data {folder}`, train split only): {made}", ""]
+    lines += [EVAL_HEADER, "", "```",
               f"python -m tlsim.perception.evaluate --model models/{name} --data data/stld --split test "
               f"--json out/eval/{name}.json", "```", "",
               f"{metrics['n_images']} frames, {metrics['n_gt']} labelled lights (visibility >= 0.2, >= 2 px, state in view).", "",
@@ -163,11 +168,16 @@ def main(argv: list[str] | None = None) -> int:
             with open(args.train_log, newline="") as fh:
                 rows = list(csv.DictReader(fh))
         name = config["model"]["name"]
+        extra = {}
+        for folder in (f.strip() for f in str(config.get("train", {}).get("extra_data", "")).split(",")):
+            if folder:
+                path = Path(folder) / "card.md"
+                extra[folder] = path.read_text(encoding="utf-8") if path.is_file() else ""
         if args.keep_text:
             text = refreshed_card((model_dir / CARD_FILE).read_text(encoding="utf-8"),
-                                  card_markdown(name, config, metrics, data_card, rows, "", args.history), args.note)
+                                  card_markdown(name, config, metrics, data_card, rows, "", args.history, extra), args.note)
         else:
-            text = card_markdown(name, config, metrics, data_card, rows, args.note, args.history)
+            text = card_markdown(name, config, metrics, data_card, rows, args.note, args.history, extra)
         # metrics.json is written only once the card is known to be writable as well
         atomic_write_text(model_dir / METRICS_FILE, json.dumps(metrics, indent=1) + "\n")
         atomic_write_text(model_dir / CARD_FILE, text)

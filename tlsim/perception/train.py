@@ -45,6 +45,10 @@ class TrainConfig:
 
     data: str = field(default="data/stld", metadata={"help": "dataset folder (STLD) or DTLD folder/label file"})
     data_format: str = field(default="stld", metadata={"help": "stld or dtld", "choices": ("stld", "dtld")})
+    extra_data: str = field(default="", metadata={"help": "more training data: comma-separated dataset folders (in "
+                                                        "--data-format) whose train splits join --data's (e.g. one "
+                                                        "written with tlsim.render.dataset --train-only); validation "
+                                                        "stays on --data's val split"})
     out: str = field(default="runs/vitlr3", metadata={"help": "run folder: checkpoints, log.csv, model/"})
     export: str = field(default="", metadata={"help": "also export the best model folder here (e.g. models/vitlr3)"})
     name: str = field(default="", metadata={"help": "model name (default vitlr<frames>)"})
@@ -105,7 +109,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format", "init", "balance", "near_weight", "near_m")
+                 "data_format", "init", "balance", "near_weight", "near_m", "extra_data")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -283,6 +287,24 @@ def validate(model, clips, policy) -> dict:
 # -- the run ---------------------------------------------------------------------------------------
 
 
+def extra_train_clips(cfg: TrainConfig) -> list:
+    """The train splits of the ``--extra-data`` folders, each clip id prefixed with its folder's
+    name (``stld_near/c00000``) so ids stay unique next to --data's."""
+    from tlsim.perception.data import read_clips
+
+    clips = []
+    for root in (r.strip() for r in cfg.extra_data.split(",")):
+        if not root:
+            continue
+        if Path(root).resolve() == Path(cfg.data).resolve():
+            raise ConfigError(f"--extra-data {root} is --data itself", "pass a different dataset folder")
+        extra = read_clips(root, "train", cfg.data_format)
+        if not extra:
+            raise ConfigError(f"--extra-data {root}: the train split is empty", "check that dataset's splits.json")
+        clips += [dataclasses.replace(c, clip_id=f"{Path(root).name}/{c.clip_id}") for c in extra]
+    return clips
+
+
 def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     """Run (or resume) training; returns a summary dict (best val metrics, paths, time)."""
     import numpy as np
@@ -314,7 +336,7 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     loss_cfg = LossConfig(dense_weight=cfg.dense_weight)
 
     # 1. data
-    train_clips = read_clips(cfg.data, "train", cfg.data_format)
+    train_clips = read_clips(cfg.data, "train", cfg.data_format) + extra_train_clips(cfg)
     val_clips = read_clips(cfg.data, "val", cfg.data_format)
     if cfg.val_max_clips:
         val_clips = val_clips[:cfg.val_max_clips]

@@ -14,6 +14,12 @@ Layout (DTLD-like labels, one JSON per clip)::
 
 Clips are written to a temp folder and renamed when complete, so an interrupted run resumes
 where it stopped; the same seed gives the same dataset.
+
+Extra training data (``--mix near-rare --train-only``): clips drawn with more near approaches
+and more dark and blinking signals (the rarest near-light states), every clip in the train
+split, for ``python -m tlsim.perception.train --extra-data``. The evaluation splits stay those of
+the main dataset. ``OUT/dataset.json`` records seed, mix and split mode; a resumed run with other
+values is refused.
 """
 
 from __future__ import annotations
@@ -74,8 +80,29 @@ def clip_seed(seed: int, index: int, attempt: int = 0) -> int:
     return zlib.crc32(f"{seed}:{index}:{attempt}".encode()) & 0x7FFFFFFF
 
 
-def plan_clip(seed: int, index: int, attempt: int = 0) -> ClipPlan:
-    """Draw clip ``index``'s variation from the dataset ``seed``."""
+#: Plan distributions: ``default`` (the main dataset) and ``near-rare`` (extra training data).
+MIXES = ("default", "near-rare")
+
+
+def plan_clip(seed: int, index: int, attempt: int = 0, mix: str = "default") -> ClipPlan:
+    """Draw clip ``index``'s variation from the dataset ``seed``.
+
+    ``mix="near-rare"`` redraws, from a stream of its own (so the rest of the plan is the
+    default one), the start distance (12-45 m for 75 % of the clips, else 45-80 m: the ego
+    passes 20 m within the clip) and the signal mode (normal 40 %, off 30 %, blink 30 %).
+    """
+    if mix not in MIXES:
+        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
+    plan = _default_plan(seed, index, attempt)
+    if mix == "near-rare":
+        rng = np.random.default_rng([plan.seed, 1])
+        approach = float(rng.uniform(12, 45) if rng.random() < 0.75 else rng.uniform(45, 80))
+        mode = str(rng.choice(["normal", "off", "blink"], p=[0.4, 0.3, 0.3]))
+        plan = replace(plan, approach_m=approach, signal_mode=mode)
+    return plan
+
+
+def _default_plan(seed: int, index: int, attempt: int) -> ClipPlan:
     cs = clip_seed(seed, index, attempt)
     rng = np.random.default_rng(cs)
     names, weights = zip(*SCENE_WEIGHTS)
@@ -166,7 +193,7 @@ def _extra_occluders(plan: ClipPlan, hdmap, ego):
     return tuple(out)
 
 
-def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str = "auto") -> dict:
+def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str = "auto", mix: str = "default") -> dict:
     """Render clip ``index`` into ``out_dir/clips/<id>`` (atomically); returns a status record."""
     import cv2
 
@@ -184,7 +211,7 @@ def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str =
         return {"clip": clip_id, "status": "exists"}
     last_error = ""
     for attempt in range(6):
-        plan = plan_clip(seed, index, attempt)
+        plan = plan_clip(seed, index, attempt, mix)
         try:
             if plan.scene.startswith("grid"):
                 scene = load_scene(grid_net(int(plan.scene[4:]), out / "_nets"))
@@ -246,14 +273,15 @@ def _worker(args):
     return render_one(*args)
 
 
-def write_splits(out: Path, clip_ids: list[str], seed: int) -> dict:
+def write_splits(out: Path, clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
+    """70/10/20 train/val/test by clip (seeded), or every clip in train when ``train_only``."""
     from tlsim.fsutil import atomic_write_text
 
     rng = np.random.default_rng(seed)
     ids = sorted(clip_ids)
     order = rng.permutation(len(ids))
     n = len(ids)
-    n_train, n_val = int(round(0.7 * n)), int(round(0.1 * n))
+    n_train, n_val = (n, 0) if train_only else (int(round(0.7 * n)), int(round(0.1 * n)))
     splits = {"train": sorted(ids[i] for i in order[:n_train]),
               "val": sorted(ids[i] for i in order[n_train:n_train + n_val]),
               "test": sorted(ids[i] for i in order[n_train + n_val:])}
@@ -340,14 +368,42 @@ def write_card(out: Path, stats: dict, command: str, seconds: float, failed: lis
     atomic_write_text(out / "stats.json", json.dumps(stats, indent=1))
 
 
-def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, renderer: str = "auto") -> dict:
+def check_identity(out: Path, identity: dict) -> None:
+    """Refuse to resume into ``out`` when its ``dataset.json`` (seed, mix, split mode, frames per
+    clip) differs from ``identity``; write it when absent. A folder of clips without the file
+    (written before it existed) counts as the default mix and splits."""
+    from tlsim.fsutil import atomic_write_text
+
+    path = out / "dataset.json"
+    if path.is_file():
+        try:
+            old = json.loads(path.read_text())
+        except (OSError, ValueError) as err:
+            raise TlsimError(f"{path} is unreadable ({err})", "delete it if the folder holds this dataset, or use another --out")
+    elif any((out / "clips").glob("c*")):
+        old = {"seed": identity["seed"], "frames_per_clip": identity["frames_per_clip"], "mix": "default", "train_only": False}
+    else:
+        old = identity
+    changed = [k for k in identity if old.get(k) != identity[k]]
+    if changed:
+        k = changed[0]
+        raise TlsimError(f"{out} holds a dataset with {k.replace('_', '-')} {old.get(k)!r}, not {identity[k]!r}",
+                         "pass the same flags to resume it, or another --out")
+    atomic_write_text(path, json.dumps(identity, indent=1) + "\n")
+
+
+def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, renderer: str = "auto",
+             mix: str = "default", train_only: bool = False) -> dict:
     """Render (or resume) the dataset; returns the statistics."""
     import multiprocessing as mp
 
+    if mix not in MIXES:
+        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
     out_path = Path(out)
     (out_path / "clips").mkdir(parents=True, exist_ok=True)
+    check_identity(out_path, {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)})
     t0 = time.time()
-    jobs = [(str(out_path), seed, i, frames, renderer) for i in range(clips)]
+    jobs = [(str(out_path), seed, i, frames, renderer, mix) for i in range(clips)]
     results = []
     try:
         from tqdm import tqdm
@@ -364,9 +420,10 @@ def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, ren
             results.append(_worker(job))
     failed = sorted(r["clip"] for r in results if r["status"] == "failed")
     done = sorted(r["clip"] for r in results if r["status"] != "failed")
-    splits = write_splits(out_path, done, seed)
+    splits = write_splits(out_path, done, seed, train_only)
     stats = dataset_stats(out_path, splits)
     cmd = f"python -m tlsim.render.dataset --out {out} --clips {clips} --frames-per-clip {frames} --seed {seed}"
+    cmd += (f" --mix {mix}" if mix != "default" else "") + (" --train-only" if train_only else "")
     write_card(out_path, stats, cmd, time.time() - t0, failed)
     return stats
 
@@ -380,11 +437,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=max(1, min(2, os.cpu_count() or 1)))
     parser.add_argument("--renderer", choices=["auto", "egl", "tiny"], default="auto")
+    parser.add_argument("--mix", choices=MIXES, default="default",
+                        help="plan distribution: default, or near-rare (more near approaches, dark and blinking signals)")
+    parser.add_argument("--train-only", action="store_true",
+                        help="put every clip in the train split (extra training data for train --extra-data)")
     args = parser.parse_args(argv)
     try:
         if args.clips < 1 or args.frames_per_clip < 1:
             raise TlsimError("--clips and --frames-per-clip must be >= 1", "pass positive counts")
-        stats = generate(args.out, args.clips, args.frames_per_clip, args.seed, args.workers, args.renderer)
+        stats = generate(args.out, args.clips, args.frames_per_clip, args.seed, args.workers, args.renderer,
+                         args.mix, args.train_only)
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
