@@ -49,7 +49,8 @@ def _above(rec: ImageRecord, threshold: float) -> ImageRecord:
 
 def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: float, loc_iou: float,
                   max_dets: int):
-    """(gt cause per light, fp causes list, [(gt state, predicted state)]) of one image."""
+    """(gt cause per light, fp causes list, [(gt state, predicted state)], (D, G) IoU of every
+    detection, of any score, with every light) of one image."""
     above = rec.det_scores >= threshold
     iou_all = _iou(rec.det_boxes.reshape(-1, 4).astype(np.float64), rec.gt_boxes.reshape(-1, 4).astype(np.float64),
                    np.zeros(len(rec.gt_labels), dtype=bool))  # (D, G), every detection
@@ -100,7 +101,7 @@ def _image_causes(rec: ImageRecord, num_states: int, threshold: float, iou_thr: 
         if len(hits):
             best = hits[np.argmax(rec.det_scores[hits])]
             pairs.append((int(rec.gt_labels[g]), int(rec.det_labels[best])))
-    return gt_cause, fp, pairs
+    return gt_cause, fp, pairs, iou_all
 
 
 def count_errors(records: Sequence[ImageRecord], num_states: int, threshold: float,
@@ -118,7 +119,7 @@ def count_errors(records: Sequence[ImageRecord], num_states: int, threshold: flo
     names = list(state_names) if state_names is not None else None
     table = {t: dict.fromkeys(names, 0) for t in names} if names else None
     for rec in records:
-        g, f, pairs = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
+        g, f, pairs, _ = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
         for c in g:
             gt[c] += 1
         for c in f:
@@ -161,9 +162,8 @@ def light_rows(records: Sequence[ImageRecord], num_states: int, state_names: Seq
     names = list(state_names)
     rows = []
     for rec in records:
-        causes, _, _ = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
+        causes, _, _, iou = _image_causes(rec, num_states, threshold, iou_thr, loc_iou, max_dets)
         gt = rec.gt_boxes.reshape(-1, 4).astype(np.float64)
-        iou = _iou(rec.det_boxes.reshape(-1, 4).astype(np.float64), gt, np.zeros(len(gt), dtype=bool))
         for g, cause in enumerate(causes):
             attr = {k: np.asarray(v).reshape(-1)[g] for k, v in rec.gt_attrs.items()}
             row = {"image_id": int(rec.image_id), "light": g, "state": names[int(rec.gt_labels[g])], "cause": cause,
@@ -171,14 +171,14 @@ def light_rows(records: Sequence[ImageRecord], num_states: int, state_names: Seq
                    "box_w_px": round(float(gt[g, 2] - gt[g, 0]), 1), "box_h_px": round(float(gt[g, 3] - gt[g, 1]), 1)}
             for f in SCENARIOS:
                 row[f] = "" if f not in attr else int(bool(attr[f]))
-            col = iou[:, g] if len(iou) else np.zeros(0)
+            col = iou[:, g]  # (D,), empty when the image has no detection
             if len(col) and col.max() > 0:
                 d = int(np.argmax(col))
                 row.update(best_iou=round(float(col[d]), 3), best_iou_state=names[int(rec.det_labels[d])],
                            best_iou_score=round(float(rec.det_scores[d]), 4))
             else:
                 row.update(best_iou="", best_iou_state="", best_iou_score="")
-            own = (col >= iou_thr) & (rec.det_labels == rec.gt_labels[g]) if len(col) else np.zeros(0, dtype=bool)
+            own = (col >= iou_thr) & (rec.det_labels == rec.gt_labels[g])
             row["state_score"] = round(float(rec.det_scores[own].max()), 4) if own.any() else ""
             rows.append(row)
     return rows

@@ -84,6 +84,11 @@ def clip_seed(seed: int, index: int, attempt: int = 0) -> int:
 MIXES = ("default", "near-rare")
 
 
+def _check_mix(mix: str) -> None:
+    if mix not in MIXES:
+        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
+
+
 def plan_clip(seed: int, index: int, attempt: int = 0, mix: str = "default") -> ClipPlan:
     """Draw clip ``index``'s variation from the dataset ``seed``.
 
@@ -91,8 +96,7 @@ def plan_clip(seed: int, index: int, attempt: int = 0, mix: str = "default") -> 
     default one), the start distance (12-45 m for 75 % of the clips, else 45-80 m: the ego
     passes 20 m within the clip) and the signal mode (normal 40 %, off 30 %, blink 30 %).
     """
-    if mix not in MIXES:
-        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
+    _check_mix(mix)
     plan = _default_plan(seed, index, attempt)
     if mix == "near-rare":
         rng = np.random.default_rng([plan.seed, 1])
@@ -397,8 +401,7 @@ def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, ren
     """Render (or resume) the dataset; returns the statistics."""
     import multiprocessing as mp
 
-    if mix not in MIXES:
-        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
+    _check_mix(mix)
     out_path = Path(out)
     (out_path / "clips").mkdir(parents=True, exist_ok=True)
     check_identity(out_path, {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)})
