@@ -139,6 +139,35 @@ def test_near_weight_oversamples_near_lights(stld_root):
             VitlrDataset(clips, 3, (160, 96), **bad)
 
 
+def test_flicker_weight_oversamples_flicker_dark_lights(stld_root):
+    clips = read_stld(stld_root, "train")[:3]
+    for k, c in enumerate(clips):  # in the first two clips the head with the left arrow is flicker-dark
+        for f in c.frames:
+            f.flags["flicker"] = (np.array(f.arrows) == "left") & (k < 2)
+    flick_ds = VitlrDataset(clips, 3, (160, 96), flicker_weight=4.0)
+    assert flick_ds.weighted
+    flick = np.array([bool(clips[ci].frames[t].flags["flicker"][make_targets(clips[ci].frames[t], TargetPolicy(), "4").index].any())
+                      for ci, t in flick_ds.index])
+    assert flick.any() and (~flick).any()
+    w = flick_ds.sample_weights()
+    assert (w[flick] == 4.0).all() and (w[~flick] == 1.0).all()
+    # the weights multiply: a near flicker-dark light weighs its state weight x near x flicker
+    both = VitlrDataset(clips, 3, (160, 96), balance=1.0, near_weight=3.0, near_m=30.0, flicker_weight=2.0)
+    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([True, True, False]), np.array([True, False, True])),
+                       both.state_weights[[0, 1, 3]] * [6.0, 3.0, 2.0])
+    crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
+
+    def left_share(ds):
+        kept = [a for i in range(len(ds)) for a in ds[i].arrows]
+        return np.mean([a == "left" for a in kept])
+
+    assert left_share(VitlrDataset(clips, 3, (160, 96), augment=crop, flicker_weight=5.0)) > \
+        left_share(VitlrDataset(clips, 3, (160, 96), augment=crop)) + 0.05
+    for bad in (0.5, float("nan")):
+        with pytest.raises(DatasetError, match="flicker weight"):
+            VitlrDataset(clips, 3, (160, 96), flicker_weight=bad)
+
+
 def test_flip_swaps_arrows(stld_root):
     clips = read_stld(stld_root, "train")
     base = dict(brightness_ev=0, contrast=0, saturation=0, noise_std_dn=0, scale_min=1, scale_max=1, crop_w=0, crop_h=0)

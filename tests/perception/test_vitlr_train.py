@@ -42,7 +42,7 @@ def _weights(path):
 
 
 def test_train_resume_is_exact(stld_root, tmp_path):
-    opts = ("--crop", "96x64", "--balance", "0.5")  # the weighted sampler must resume exactly too
+    opts = ("--crop", "96x64", "--balance", "0.5", "--flicker-weight", "2")  # the weighted sampler must resume exactly too
     assert train_cli.main(_args(stld_root, tmp_path / "straight", "--max-steps", "6", *opts)) == 0
     assert train_cli.main(_args(stld_root, tmp_path / "split", "--max-steps", "3", *opts)) == 0
     ck = _weights(tmp_path / "split" / "last.pt")
@@ -77,6 +77,8 @@ def test_train_cli_outputs_and_errors(stld_root, tmp_path, capsys):
     assert "--seed 5" in capsys.readouterr().err
     assert train_cli.main(_args(stld_root, tmp_path / "x", "--crop", "big")) == 2
     assert "--crop" in capsys.readouterr().err
+    assert train_cli.main(_args(stld_root, tmp_path / "w", "--crop", "0", "--flicker-weight", "nan")) == 2
+    assert "flicker weight nan" in capsys.readouterr().err
     assert train_cli.main(_args(tmp_path / "missing", tmp_path / "y")) == 2
     assert "does not exist" in capsys.readouterr().err
     assert train_cli.main(_args(stld_root, tmp_path / "z", "--model", "query_strid=2")) == 2

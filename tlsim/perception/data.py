@@ -458,7 +458,7 @@ class VitlrDataset:
     def __init__(self, clips: Sequence[Clip], frames: int, input_size: tuple[int, int], state_set: str = "4",
                  policy: TargetPolicy = TargetPolicy(), augment: AugmentConfig = AugmentConfig(enabled=False),
                  seed: int = 0, frame_stride: int = 1, balance: float = 0.0, near_weight: float = 1.0,
-                 near_m: float = 20.0) -> None:
+                 near_m: float = 20.0, flicker_weight: float = 1.0) -> None:
         self.clips = list(clips)
         self.n = int(frames)
         self.input_size = (int(input_size[0]), int(input_size[1]))
@@ -478,6 +478,11 @@ class VitlrDataset:
         #: Lights nearer than ``near_m`` [m] weigh ``near_weight`` times more when drawing frames
         #: and crop centres (they are a few % of the lights but govern the stop).
         self.near_weight, self.near_m = float(near_weight), float(near_m)
+        if not flicker_weight >= 1.0:  # also rejects NaN
+            raise DatasetError(f"flicker weight {flicker_weight} out of range", "pass a flicker weight >= 1 (1 = off)")
+        #: Lights that LED flicker leaves dark in frame t (``flicker`` flag) weigh ``flicker_weight``
+        #: times more: they look off but are lit, and extra dark-head data pushes them towards off.
+        self.flicker_weight = float(flicker_weight)
         self._frame_targets: list | None = None
         #: Per-state weight (n_max / n_state) ** balance: all ones when balance is 0.
         self.state_weights = np.ones(len(STATE_SETS[state_set]))
@@ -496,38 +501,45 @@ class VitlrDataset:
         """Which of ``frame``'s lights ``index`` are nearer than :attr:`near_m` (unknown distance: no)."""
         return np.nan_to_num(frame.distance_m[index], nan=np.inf) < self.near_m
 
+    @staticmethod
+    def _flickered(frame: FrameLabels, index: np.ndarray) -> np.ndarray:
+        """Which of ``frame``'s lights ``index`` LED flicker leaves dark in this frame."""
+        return np.asarray(frame.flags["flicker"], bool)[index]
+
     def _targets_per_frame(self) -> list:
-        """``(labels, near)`` of every index's target lights, computed once."""
+        """``(labels, near, flickered)`` of every index's target lights, computed once."""
         if self._frame_targets is None:
             self._frame_targets = []
             for ci, t in self.index:
                 frame = self.clips[ci].frames[t]
                 tg = make_targets(frame, self.policy, self.state_set)
-                self._frame_targets.append((tg.labels, self._near(frame, tg.index)))
+                self._frame_targets.append((tg.labels, self._near(frame, tg.index), self._flickered(frame, tg.index)))
         return self._frame_targets
 
     def state_counts(self) -> np.ndarray:
         """Target lights per state index over every sample's frame t (the policy applied)."""
         counts = np.zeros(len(STATE_SETS[self.state_set]), np.int64)
-        for labels, _ in self._targets_per_frame():
+        for labels, _, _ in self._targets_per_frame():
             np.add.at(counts, labels, 1)
         return counts
 
-    def light_weights(self, labels: np.ndarray, near: np.ndarray) -> np.ndarray:
-        """Weight of each target light: its state weight, times :attr:`near_weight` when near."""
-        return self.state_weights[labels] * np.where(near, self.near_weight, 1.0)
+    def light_weights(self, labels: np.ndarray, near: np.ndarray, flickered: np.ndarray | None = None) -> np.ndarray:
+        """Weight of each target light: its state weight, times :attr:`near_weight` when near and
+        :attr:`flicker_weight` when flicker leaves it dark."""
+        w = self.state_weights[labels] * np.where(near, self.near_weight, 1.0)
+        return w if flickered is None else w * np.where(flickered, self.flicker_weight, 1.0)
 
     def sample_weights(self) -> np.ndarray:
         """Sampling weight per index: the largest :meth:`light_weights` among its target lights
-        (1 for a frame without any), so frames showing a rare state or a near light are drawn
-        more often."""
-        return np.array([max(1.0, float(self.light_weights(lab, near).max())) if len(lab) else 1.0
-                         for lab, near in self._targets_per_frame()])
+        (1 for a frame without any), so frames showing a rare state, a near light or a
+        flicker-dark one are drawn more often."""
+        return np.array([max(1.0, float(self.light_weights(lab, near, fl).max())) if len(lab) else 1.0
+                         for lab, near, fl in self._targets_per_frame()])
 
     @property
     def weighted(self) -> bool:
         """Whether frames are drawn by :meth:`sample_weights` rather than uniformly."""
-        return self.balance > 0 or self.near_weight > 1.0
+        return self.balance > 0 or self.near_weight > 1.0 or self.flicker_weight > 1.0
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = int(epoch)
@@ -551,14 +563,15 @@ class VitlrDataset:
         if self.augment.enabled:
             rng = np.random.default_rng([self.seed, self.epoch, i])
             near = self._near(clip.frames[t], tg.index)
-            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, near)
+            flickered = self._flickered(clip.frames[t], tg.index)
+            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, near, flickered)
             frames = np.stack(imgs).transpose(0, 3, 1, 2)
         else:
             frames = np.stack(imgs).astype(np.float32).transpose(0, 3, 1, 2) * np.float32(1 / 255)
         return Sample(np.ascontiguousarray(frames, dtype=np.float32), boxes.astype(np.float32).reshape(-1, 4),
                       labels.astype(np.int64), ignore.astype(np.float32).reshape(-1, 4), arrows, (ci, t))
 
-    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near):
+    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near, flickered):
         a = self.augment
         in_w, in_h = self.input_size
         out_w, out_h = self.output_size()
@@ -571,8 +584,8 @@ class VitlrDataset:
         lo_x, hi_x = min(0, sw - out_w), max(0, sw - out_w)
         lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
         if len(boxes) and rng.random() < a.crop_on_light_prob:
-            if self.weighted:  # centre the crop on rare states and near lights more often too
-                w = self.light_weights(labels, near) + 1e-9
+            if self.weighted:  # centre the crop on rare states, near and flicker-dark lights more often too
+                w = self.light_weights(labels, near, flickered) + 1e-9
                 b = boxes[rng.choice(len(boxes), p=w / w.sum())]
             else:
                 b = boxes[rng.integers(len(boxes))]

@@ -92,6 +92,9 @@ class TrainConfig:
                                                           "than --near-m is drawn with this weight (times its state "
                                                           "weight), and crops centre on near lights alike (1 = off)"})
     near_m: float = field(default=20.0, metadata={"help": "the distance under which --near-weight applies [m]"})
+    flicker_weight: float = field(default=1.0, metadata={"help": "oversample lights that LED flicker leaves dark in the "
+                                                             "current frame: drawn with this weight (times the others), "
+                                                             "and crops centre on them alike (1 = off)"})
     schedule_steps: int = field(default=0, metadata={"help": "length of the cosine schedule in steps "
                                                              "(0 = epochs x steps per epoch)"})
 
@@ -109,7 +112,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format", "init", "balance", "near_weight", "near_m", "extra_data")
+                 "data_format", "init", "balance", "near_weight", "near_m", "flicker_weight", "extra_data")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -344,7 +347,7 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
         raise ConfigError(f"{cfg.data}: the train split is empty", "check the dataset's splits.json")
     ds = VitlrDataset(train_clips, mcfg.frames, (mcfg.input_w, mcfg.input_h), mcfg.state_set, policy, augment,
                       seed=cfg.seed, frame_stride=mcfg.frame_stride, balance=cfg.balance,
-                      near_weight=cfg.near_weight, near_m=cfg.near_m)
+                      near_weight=cfg.near_weight, near_m=cfg.near_m, flicker_weight=cfg.flicker_weight)
     weights = ds.sample_weights() if ds.weighted else None
     steps_per_epoch = len(ds) // cfg.batch
     if steps_per_epoch < 1:
@@ -384,7 +387,7 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     if weights is not None:
         print(f"balance {cfg.balance}: state weights {np.round(ds.state_weights, 2).tolist()} "
               f"(target lights per state {ds.state_counts().tolist()}); near weight {cfg.near_weight} "
-              f"under {cfg.near_m:g} m", file=sys.stderr)
+              f"under {cfg.near_m:g} m; flicker weight {cfg.flicker_weight}", file=sys.stderr)
     print(f"{mcfg.name}: {count_parameters(model) / 1e6:.2f} M parameters, {len(ds)} train frames, "
           f"{len(val_clips)} val clips, {steps_per_epoch} steps/epoch", file=sys.stderr)
 
