@@ -123,7 +123,11 @@ def test_near_weight_oversamples_near_lights(stld_root):
     assert (w[near] == 3.0).all() and (w[~near] == 1.0).all()
     # with balance too, a near light's weight is its state weight times the near weight
     both = VitlrDataset(clips, 3, (160, 96), balance=1.0, near_weight=3.0, near_m=30.0)
-    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([True, False, False])),
+    frame = clips[0].frames[0]
+    index = np.arange(len(frame.arrows))
+    boost = both.light_boost(frame, index)
+    assert np.allclose(boost, np.where(np.array(frame.arrows) == "left", 3.0, 1.0))
+    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([3.0, 1.0, 1.0])),
                        both.state_weights[[0, 1, 3]] * [3.0, 1.0, 1.0])
     # the crop centres on the near light more often: it ends up in the crop more
     crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
@@ -153,7 +157,18 @@ def test_flicker_weight_oversamples_flicker_dark_lights(stld_root):
     assert (w[flick] == 4.0).all() and (w[~flick] == 1.0).all()
     # the weights multiply: a near flicker-dark light weighs its state weight x near x flicker
     both = VitlrDataset(clips, 3, (160, 96), balance=1.0, near_weight=3.0, near_m=30.0, flicker_weight=2.0)
-    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([True, True, False]), np.array([True, False, True])),
+    frame = clips[0].frames[0]
+    left = np.array(frame.arrows) == "left"
+    assert left.any() and (~left).any()
+    frame.distance_m[:] = np.where(left, 80.0, 12.0)  # the flicker-dark head far, the others near
+    frame.distance_m[0] = np.nan  # unknown distance: not near
+    boost = both.light_boost(frame, np.arange(len(left)))
+    expected = np.where(left, 2.0, 3.0)
+    expected[0] = 2.0 if left[0] else 1.0
+    assert np.allclose(boost, expected)
+    frame.distance_m[:] = 12.0
+    assert np.allclose(both.light_boost(frame, np.arange(len(left))), np.where(left, 6.0, 3.0))
+    assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([6.0, 3.0, 2.0])),
                        both.state_weights[[0, 1, 3]] * [6.0, 3.0, 2.0])
     crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
 

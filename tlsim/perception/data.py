@@ -497,44 +497,41 @@ class VitlrDataset:
     def __len__(self) -> int:
         return len(self.index)
 
-    def _near(self, frame: FrameLabels, index: np.ndarray) -> np.ndarray:
-        """Which of ``frame``'s lights ``index`` are nearer than :attr:`near_m` (unknown distance: no)."""
-        return np.nan_to_num(frame.distance_m[index], nan=np.inf) < self.near_m
-
-    @staticmethod
-    def _flickered(frame: FrameLabels, index: np.ndarray) -> np.ndarray:
-        """Which of ``frame``'s lights ``index`` LED flicker leaves dark in this frame."""
-        return np.asarray(frame.flags["flicker"], bool)[index]
+    def light_boost(self, frame: FrameLabels, index: np.ndarray) -> np.ndarray:
+        """State-free weight of ``frame``'s lights ``index``: :attr:`near_weight` when nearer than
+        :attr:`near_m` (unknown distance: not near), times :attr:`flicker_weight` when LED flicker
+        leaves the light dark in this frame."""
+        near = np.nan_to_num(frame.distance_m[index], nan=np.inf) < self.near_m
+        flickered = np.asarray(frame.flags["flicker"], bool)[index]
+        return np.where(near, self.near_weight, 1.0) * np.where(flickered, self.flicker_weight, 1.0)
 
     def _targets_per_frame(self) -> list:
-        """``(labels, near, flickered)`` of every index's target lights, computed once."""
+        """``(labels, boost)`` of every index's target lights (:meth:`light_boost`), computed once."""
         if self._frame_targets is None:
             self._frame_targets = []
             for ci, t in self.index:
                 frame = self.clips[ci].frames[t]
                 tg = make_targets(frame, self.policy, self.state_set)
-                self._frame_targets.append((tg.labels, self._near(frame, tg.index), self._flickered(frame, tg.index)))
+                self._frame_targets.append((tg.labels, self.light_boost(frame, tg.index)))
         return self._frame_targets
 
     def state_counts(self) -> np.ndarray:
         """Target lights per state index over every sample's frame t (the policy applied)."""
         counts = np.zeros(len(STATE_SETS[self.state_set]), np.int64)
-        for labels, _, _ in self._targets_per_frame():
+        for labels, _ in self._targets_per_frame():
             np.add.at(counts, labels, 1)
         return counts
 
-    def light_weights(self, labels: np.ndarray, near: np.ndarray, flickered: np.ndarray | None = None) -> np.ndarray:
-        """Weight of each target light: its state weight, times :attr:`near_weight` when near and
-        :attr:`flicker_weight` when flicker leaves it dark."""
-        w = self.state_weights[labels] * np.where(near, self.near_weight, 1.0)
-        return w if flickered is None else w * np.where(flickered, self.flicker_weight, 1.0)
+    def light_weights(self, labels: np.ndarray, boost: np.ndarray) -> np.ndarray:
+        """Weight of each target light: its state weight times its :meth:`light_boost`."""
+        return self.state_weights[labels] * boost
 
     def sample_weights(self) -> np.ndarray:
         """Sampling weight per index: the largest :meth:`light_weights` among its target lights
         (1 for a frame without any), so frames showing a rare state, a near light or a
         flicker-dark one are drawn more often."""
-        return np.array([max(1.0, float(self.light_weights(lab, near, fl).max())) if len(lab) else 1.0
-                         for lab, near, fl in self._targets_per_frame()])
+        return np.array([max(1.0, float(self.light_weights(lab, boost).max())) if len(lab) else 1.0
+                         for lab, boost in self._targets_per_frame()])
 
     @property
     def weighted(self) -> bool:
@@ -562,16 +559,15 @@ class VitlrDataset:
         labels = tg.labels
         if self.augment.enabled:
             rng = np.random.default_rng([self.seed, self.epoch, i])
-            near = self._near(clip.frames[t], tg.index)
-            flickered = self._flickered(clip.frames[t], tg.index)
-            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, near, flickered)
+            boost = self.light_boost(clip.frames[t], tg.index)
+            imgs, boxes, labels, ignore, arrows = self._augment(rng, imgs, boxes, labels, ignore, arrows, boost)
             frames = np.stack(imgs).transpose(0, 3, 1, 2)
         else:
             frames = np.stack(imgs).astype(np.float32).transpose(0, 3, 1, 2) * np.float32(1 / 255)
         return Sample(np.ascontiguousarray(frames, dtype=np.float32), boxes.astype(np.float32).reshape(-1, 4),
                       labels.astype(np.int64), ignore.astype(np.float32).reshape(-1, 4), arrows, (ci, t))
 
-    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, near, flickered):
+    def _augment(self, rng: np.random.Generator, imgs, boxes, labels, ignore, arrows, boost):
         a = self.augment
         in_w, in_h = self.input_size
         out_w, out_h = self.output_size()
@@ -585,7 +581,7 @@ class VitlrDataset:
         lo_y, hi_y = min(0, sh - out_h), max(0, sh - out_h)
         if len(boxes) and rng.random() < a.crop_on_light_prob:
             if self.weighted:  # centre the crop on rare states, near and flicker-dark lights more often too
-                w = self.light_weights(labels, near, flickered) + 1e-9
+                w = self.light_weights(labels, boost) + 1e-9
                 b = boxes[rng.choice(len(boxes), p=w / w.sum())]
             else:
                 b = boxes[rng.integers(len(boxes))]
