@@ -177,6 +177,45 @@ def test_init_from_inflates_a_single_frame_model_exactly():
     torch.testing.assert_close(l5, l1, atol=1e-4, rtol=1e-4)
 
 
+def test_init_from_extends_a_three_frame_model_exactly():
+    """ViTLR-3 -> ViTLR-5 extension: on any 5 frames the new model equals the source on the newest 3."""
+    import torch
+
+    from tlsim.errors import ConfigError
+    from tlsim.perception.model import VitlrConfig, build_model, init_from
+
+    torch.manual_seed(1)
+    src = build_model(VitlrConfig.micro(3)).eval()
+    with torch.no_grad():
+        for p in src.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+        for m in src.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.running_mean.uniform_(-0.2, 0.2)
+                m.running_var.uniform_(0.5, 1.5)
+    dst = build_model(VitlrConfig.micro(5))
+    assert init_from(dst, src.state_dict(), 3) == []
+    dst.eval()
+    x = torch.rand(2, 5, 3, 96, 160)  # five different frames, oldest first
+    with torch.no_grad():
+        b3, l3 = src(x[:, 2:])
+        b5, l5 = dst(x)
+        # the older two frames carry zero pointwise weights: they do not move the output yet ...
+        b5b, l5b = dst(torch.cat([torch.rand(2, 2, 3, 96, 160), x[:, 2:]], 1))
+    torch.testing.assert_close(b5, b3, atol=1e-5, rtol=1e-4)
+    torch.testing.assert_close(l5, l3, atol=1e-4, rtol=1e-4)
+    torch.testing.assert_close(b5b, b5, atol=1e-5, rtol=1e-4)
+    # ... but they get a gradient, so training learns to use them
+    dst.train()
+    boxes, logits = dst(x)
+    (boxes.sum() + logits.sum()).backward()
+    pw = dst.temporal_head.proj.pw.weight
+    c = pw.shape[1] // 5
+    assert float(pw.grad[:, :2 * c].abs().sum()) > 0
+    with pytest.raises(ConfigError, match="shrink"):
+        init_from(build_model(VitlrConfig.micro(1)), src.state_dict(), 3)
+
+
 def test_spp_cascade_is_exactly_the_5_9_13_pools():
     from tlsim.perception.model import SPPBottleneck
 

@@ -694,18 +694,37 @@ def init_from(model: Vitlr, state: dict, src_frames: int) -> list[str]:
     """Initialise ``model`` from another ViTLR's ``state`` (e.g. ViTLR-1 -> ViTLR-5); returns the
     names of the tensors it could not take.
 
-    Tensors of equal shape are copied. The temporal projection's per-channel tensors (depthwise
-    kernel, BatchNorm) are tiled from ``src_frames`` to n frames and its pointwise weights are
-    tiled and scaled by ``src_frames / n`` (the I3D-style inflation): on n identical frames the
-    new model computes exactly what the source computed, so training starts from the source's
-    accuracy and learns the temporal mixing from there.
+    Tensors of equal shape are copied. The temporal projection's tensors are mapped from
+    ``src_frames`` to the model's n frames (its input is the frames' feature maps stacked oldest
+    first, frame-major), in one of two ways, each exact at the start:
+
+    * n a multiple of ``src_frames`` (I3D-style inflation, ViTLR-1 -> ViTLR-5): the per-channel
+      tensors (depthwise kernel, BatchNorm) are tiled and the pointwise weights tiled and scaled
+      by ``src_frames / n``, so on n identical frames the new model computes what the source did;
+    * otherwise, n > ``src_frames`` (extension, ViTLR-3 -> ViTLR-5): the source's frames become
+      the newest ones, and each older frame copies the source's oldest per-channel tensors with
+      zero pointwise weights, so the new model computes the source's output on its newest frames
+      for any input.
+
+    Either way training starts from the source's accuracy and learns the temporal mixing from there.
     """
     n = model.cfg.frames
-    if n % src_frames:
-        raise ConfigError(f"cannot inflate a {src_frames}-frame model to {n} frames", "use a source whose frames divide n")
-    rep = n // src_frames
+    if n < src_frames:
+        raise ConfigError(f"cannot shrink a {src_frames}-frame model to {n} frames", "use a source with at most n frames")
+    rep, extra = (n // src_frames, 0) if n % src_frames == 0 else (1, n - src_frames)
     mine = model.state_dict()
     new, skipped = {}, []
+
+    def per_frame(value: torch.Tensor, dim: int, oldest_fill: bool) -> torch.Tensor:
+        """``value`` with its frame blocks along ``dim`` mapped to n frames."""
+        tiled = value if rep == 1 else torch.cat([value] * rep, dim)
+        if not extra:
+            return tiled
+        block = value.shape[dim] // src_frames
+        oldest = value.narrow(dim, 0, block)
+        fill = oldest if oldest_fill else torch.zeros_like(oldest)
+        return torch.cat([fill] * extra + [tiled], dim)
+
     for key, value in state.items():
         if key not in mine:
             skipped.append(key)
@@ -713,11 +732,11 @@ def init_from(model: Vitlr, state: dict, src_frames: int) -> list[str]:
         target = mine[key]
         if value.shape == target.shape:
             new[key] = value
-        elif key.startswith("temporal_head.proj.pw.weight"):
-            new[key] = value.repeat(1, rep, 1, 1) / rep
+        elif key == "temporal_head.proj.pw.weight" and value.shape[1] * n == target.shape[1] * src_frames:
+            new[key] = per_frame(value, 1, oldest_fill=False) / rep
         elif key.startswith(("temporal_head.proj.dw.", "temporal_head.proj.bn.")) and value.dim() >= 1 \
-                and value.shape[0] * rep == target.shape[0]:
-            new[key] = value.repeat(rep, *([1] * (value.dim() - 1)))
+                and value.shape[0] * n == target.shape[0] * src_frames:
+            new[key] = per_frame(value, 0, oldest_fill=True)
         else:
             skipped.append(key)
     model.load_state_dict({**mine, **new})
