@@ -151,21 +151,31 @@ def test_letterbox_and_decode():
     assert d.boxes[0] == pytest.approx(np.array([315, 182, 325, 202]) / 0.3125, rel=1e-4)
 
 
+def _perturbed_model(frames: int, seed: int):
+    """A micro ViTLR in eval mode with random (non-default) weights and BatchNorm statistics."""
+    import torch
+
+    from tlsim.perception.model import VitlrConfig, build_model
+
+    torch.manual_seed(seed)
+    model = build_model(VitlrConfig.micro(frames)).eval()
+    with torch.no_grad():
+        for p in model.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+        for m in model.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.running_mean.uniform_(-0.2, 0.2)
+                m.running_var.uniform_(0.5, 1.5)
+    return model
+
+
 def test_init_from_inflates_a_single_frame_model_exactly():
     """ViTLR-1 -> ViTLR-5 inflation: on 5 identical frames the new model equals the source."""
     import torch
 
     from tlsim.perception.model import VitlrConfig, build_model, init_from
 
-    torch.manual_seed(0)
-    src = build_model(VitlrConfig.micro(1)).eval()
-    with torch.no_grad():
-        for p in src.parameters():
-            p.add_(0.05 * torch.randn_like(p))
-        for m in src.modules():
-            if isinstance(m, torch.nn.BatchNorm2d):
-                m.running_mean.uniform_(-0.2, 0.2)
-                m.running_var.uniform_(0.5, 1.5)
+    src = _perturbed_model(1, seed=0)
     dst = build_model(VitlrConfig.micro(5))
     assert init_from(dst, src.state_dict(), 1) == []
     dst.eval()
@@ -184,15 +194,7 @@ def test_init_from_extends_a_three_frame_model_exactly():
     from tlsim.errors import ConfigError
     from tlsim.perception.model import VitlrConfig, build_model, init_from
 
-    torch.manual_seed(1)
-    src = build_model(VitlrConfig.micro(3)).eval()
-    with torch.no_grad():
-        for p in src.parameters():
-            p.add_(0.05 * torch.randn_like(p))
-        for m in src.modules():
-            if isinstance(m, torch.nn.BatchNorm2d):
-                m.running_mean.uniform_(-0.2, 0.2)
-                m.running_var.uniform_(0.5, 1.5)
+    src = _perturbed_model(3, seed=1)
     dst = build_model(VitlrConfig.micro(5))
     assert init_from(dst, src.state_dict(), 3) == []
     dst.eval()
