@@ -191,7 +191,6 @@ def test_init_from_extends_a_three_frame_model_exactly():
     """ViTLR-3 -> ViTLR-5 extension: on any 5 frames the new model equals the source on the newest 3."""
     import torch
 
-    from tlsim.errors import ConfigError
     from tlsim.perception.model import VitlrConfig, build_model, init_from
 
     src = _perturbed_model(3, seed=1)
@@ -214,8 +213,46 @@ def test_init_from_extends_a_three_frame_model_exactly():
     pw = dst.temporal_head.proj.pw.weight
     c = pw.shape[1] // 5
     assert float(pw.grad[:, :2 * c].abs().sum()) > 0
-    with pytest.raises(ConfigError, match="shrink"):
-        init_from(build_model(VitlrConfig.micro(1)), src.state_dict(), 3)
+
+
+def test_frame_mapping_inflates_extends_and_reduces():
+    from tlsim.errors import ConfigError
+    from tlsim.perception.model import frame_mapping
+
+    assert frame_mapping(1, 3) == [(0, (0,), 1 / 3)] * 3
+    assert frame_mapping(3, 5) == [(0, (), 1.0), (0, (), 1.0), (0, (0,), 1.0), (1, (1,), 1.0), (2, (2,), 1.0)]
+    assert frame_mapping(3, 3) == [(0, (0,), 1.0), (1, (1,), 1.0), (2, (2,), 1.0)]
+    assert frame_mapping(3, 1) == [(2, (0, 1, 2), 1.0)]
+    assert frame_mapping(5, 3) == [(2, (0, 1, 2), 1.0), (3, (3,), 1.0), (4, (4,), 1.0)]
+    with pytest.raises(ConfigError, match="cannot map"):
+        frame_mapping(0, 3)
+
+
+def test_init_from_reduces_a_three_frame_model():
+    """ViTLR-3 -> ViTLR-1: the pointwise blocks are summed; exact on a static scene where the
+    frames' per-channel tensors agree (the general case is a starting point for fine-tuning)."""
+    import torch
+
+    from tlsim.perception.model import VitlrConfig, build_model, init_from
+
+    src = _perturbed_model(3, seed=2)
+    state = src.state_dict()
+    for key in [k for k in state if k.startswith(("temporal_head.proj.dw.", "temporal_head.proj.bn."))]:
+        if state[key].dim() >= 1:  # make every frame's per-channel tensors the newest frame's
+            newest = state[key].chunk(3, 0)[2]
+            state[key] = torch.cat([newest] * 3, 0)
+    src.load_state_dict(state)
+    dst = build_model(VitlrConfig.micro(1))
+    assert init_from(dst, src.state_dict(), 3) == []
+    dst.eval()
+    pw = src.temporal_head.proj.pw.weight.detach()
+    torch.testing.assert_close(dst.temporal_head.proj.pw.weight.detach(), sum(pw.chunk(3, 1)))
+    x = torch.rand(2, 1, 3, 96, 160)
+    with torch.no_grad():
+        b3, l3 = src(x.repeat(1, 3, 1, 1, 1))
+        b1, l1 = dst(x)
+    torch.testing.assert_close(b1, b3, atol=1e-5, rtol=1e-4)
+    torch.testing.assert_close(l1, l3, atol=1e-4, rtol=1e-4)
 
 
 def test_spp_cascade_is_exactly_the_5_9_13_pools():

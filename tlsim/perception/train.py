@@ -84,7 +84,7 @@ class TrainConfig:
     augment: bool = field(default=True, metadata={"help": "training augmentation (--no-augment for tests, debugging)"})
     resume: bool = field(default=False, metadata={"help": "continue from <out>/last.pt"})
     init: str = field(default="", metadata={"help": "initialise from a trained model folder (e.g. models/vitlr1; "
-                                                   "the temporal projection is inflated or extended to n frames)"})
+                                                   "the temporal projection is mapped to n frames: model.frame_mapping)"})
     balance: float = field(default=0.0, metadata={"help": "oversample rare states: a frame is drawn with weight "
                                                       "(n_max / n_state) ** balance of its rarest light, and crops centre "
                                                       "on rare lights alike (0 = uniform, the old behaviour)"})
