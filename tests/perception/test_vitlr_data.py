@@ -108,6 +108,16 @@ def test_balance_oversamples_rare_states(stld_root):
         VitlrDataset(clips, 3, (160, 96), balance=-1.0)
 
 
+#: A small crop always centred on a target light (no scaling, no flip).
+_LIGHT_CROP = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
+
+
+def _left_share(ds) -> float:
+    """Share of the left-arrow head among the lights that end up in the samples' crops."""
+    kept = [a for i in range(len(ds)) for a in ds[i].arrows]
+    return float(np.mean([a == "left" for a in kept]))
+
+
 def test_near_weight_oversamples_near_lights(stld_root):
     clips = read_stld(stld_root, "train")[:3]
     for k, c in enumerate(clips):  # in the first two clips the head with the left arrow is near
@@ -130,14 +140,8 @@ def test_near_weight_oversamples_near_lights(stld_root):
     assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([3.0, 1.0, 1.0])),
                        both.state_weights[[0, 1, 3]] * [3.0, 1.0, 1.0])
     # the crop centres on the near light more often: it ends up in the crop more
-    crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
-
-    def near_share(ds):
-        kept = [a for i in range(len(ds)) for a in ds[i].arrows]
-        return np.mean([a == "left" for a in kept])
-
-    assert near_share(VitlrDataset(clips, 3, (160, 96), augment=crop, near_weight=5.0, near_m=30.0)) > \
-        near_share(VitlrDataset(clips, 3, (160, 96), augment=crop)) + 0.05
+    assert _left_share(VitlrDataset(clips, 3, (160, 96), augment=_LIGHT_CROP, near_weight=5.0, near_m=30.0)) > \
+        _left_share(VitlrDataset(clips, 3, (160, 96), augment=_LIGHT_CROP)) + 0.05
     for bad in (dict(near_weight=0.5), dict(near_weight=float("nan")), dict(near_m=0.0)):
         with pytest.raises(DatasetError, match="near"):
             VitlrDataset(clips, 3, (160, 96), **bad)
@@ -170,14 +174,8 @@ def test_flicker_weight_oversamples_flicker_dark_lights(stld_root):
     assert np.allclose(both.light_boost(frame, np.arange(len(left))), np.where(left, 6.0, 3.0))
     assert np.allclose(both.light_weights(np.array([0, 1, 3]), np.array([6.0, 3.0, 2.0])),
                        both.state_weights[[0, 1, 3]] * [6.0, 3.0, 2.0])
-    crop = AugmentConfig(crop_w=32, crop_h=32, crop_on_light_prob=1.0, scale_min=1, scale_max=1, flip_prob=0.0)
-
-    def left_share(ds):
-        kept = [a for i in range(len(ds)) for a in ds[i].arrows]
-        return np.mean([a == "left" for a in kept])
-
-    assert left_share(VitlrDataset(clips, 3, (160, 96), augment=crop, flicker_weight=5.0)) > \
-        left_share(VitlrDataset(clips, 3, (160, 96), augment=crop)) + 0.05
+    assert _left_share(VitlrDataset(clips, 3, (160, 96), augment=_LIGHT_CROP, flicker_weight=5.0)) > \
+        _left_share(VitlrDataset(clips, 3, (160, 96), augment=_LIGHT_CROP)) + 0.05
     for bad in (0.5, float("nan")):
         with pytest.raises(DatasetError, match="flicker weight"):
             VitlrDataset(clips, 3, (160, 96), flicker_weight=bad)
