@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from tlsim.errors import ConfigError
-from tlsim.perception.model import (VitlrConfig, build_model, count_flops, count_parameters, load_model_dir,
-                                    save_model_dir)
+from tlsim.perception.model import (VitlrConfig, build_model, count_flops, count_parameters, init_from,
+                                    load_model_dir, save_model_dir)
 from tlsim.perception.postprocess import Letterbox, decode, maps_to_queries
 
 
@@ -290,3 +290,48 @@ def test_nms_iou_is_validated():
 
     with pytest.raises(ConfigError, match="nms_iou"):
         VitlrConfig.micro(1, nms_iou=1.0)
+
+
+def test_detail_path_starts_exact_and_learns():
+    """A model with the stride-4 detail path, initialised from one without it, computes the same
+    output; the path's zero last conv still gets a gradient, so training can open it."""
+    src = _perturbed_model(3, seed=3)
+    dst = build_model(VitlrConfig.micro(3, detail=1))
+    assert dst.backbone.detail is not None and src.backbone.detail is None
+    assert init_from(dst, src.state_dict(), 3) == []
+    dst.eval()
+    x = torch.rand(2, 3, 3, 96, 160)
+    with torch.no_grad():
+        torch.testing.assert_close(dst(x)[0], src(x)[0])
+    boxes, logits = dst(x)
+    (boxes.square().sum() + logits.square().sum()).backward()
+    last = dst.backbone.detail[-1]
+    assert last.weight.grad.abs().sum() > 0
+    with torch.no_grad():
+        for p in dst.backbone.detail.parameters():
+            p.normal_(0, 0.3)
+        f_dst, f_src = dst.backbone(x[:, -1]), src.backbone(x[:, -1])
+        assert (f_dst - f_src).abs().max() > 0.1 * f_src.abs().max()  # opened, the path shows
+
+
+def test_detail_path_exports_with_allowed_ops(tmp_path):
+    from tlsim.perception.export import ALLOWED_OPS, export_onnx, op_types
+
+    import onnx
+
+    from tlsim.perception.rknn_build import fp16_spans
+
+    model = build_model(VitlrConfig.micro(3, detail=1)).eval()
+    paths = export_onnx(model, tmp_path)
+    ops = op_types(paths["backbone"])
+    assert ops <= ALLOWED_OPS, sorted(ops - ALLOWED_OPS)
+    names = [n.name for n in onnx.load(str(paths["backbone"])).graph.node]
+    # the stage scopes the RKNN float16 spans select by survive the second output
+    assert any(n.startswith("/darknet/dark2/") for n in names) and any(n.startswith("/detail/") for n in names)
+    spans = fp16_spans(paths["backbone"], {"fp16_through": "dark3"})
+    assert len(spans) == 1 and "dark3" in spans[0][1]
+
+
+def test_detail_is_validated():
+    with pytest.raises(ConfigError, match="detail=2"):
+        VitlrConfig.micro(3, detail=2)

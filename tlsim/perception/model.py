@@ -110,6 +110,10 @@ class VitlrConfig:
         nms_iou: post-processing: a detection overlapping a higher-scored one of the same state
             at more than this IoU is dropped (0 = off, the set prediction's raw output). The
             one-to-one training leaves a few duplicates on large, near lights.
+        detail: the stride-4 detail path (1 = on): dark2's map, taken to stride 8 by a strided
+            conv, is added to the fused stride-8 features, so the 1-3 px heads past 100 m reach
+            the head without passing through dark3 and the PAFPN. Its last conv starts at zero:
+            a model initialised from one without it computes the same output.
     """
 
     name: str = "vitlr3"
@@ -134,6 +138,7 @@ class VitlrConfig:
     box_max_px: float = 256.0
     frame_stride: int = 1
     nms_iou: float = 0.0
+    detail: int = 0
 
     def __post_init__(self) -> None:
         cell = FEATURE_STRIDE * self.query_stride
@@ -149,6 +154,8 @@ class VitlrConfig:
         if not 0.0 <= self.nms_iou < 1.0:
             raise ConfigError(f"model config: nms_iou={self.nms_iou} is outside [0, 1)",
                               "use 0 (off) or an IoU such as 0.6")
+        if self.detail not in (0, 1):
+            raise ConfigError(f"model config: detail={self.detail} is not 0 or 1", "use detail=0 (off) or 1 (on)")
         if self.state_set not in STATE_SETS:
             raise ConfigError(f"model config: state_set={self.state_set!r} is unknown", "use '4' or '6'")
         for key in ("proj_kernel", "sim_kernel", "cim_kernel"):
@@ -325,13 +332,19 @@ class CSPDarknet(nn.Module):
         self.dark5 = nn.Sequential(_conv(8 * c, 16 * c, 3, 2, depthwise), SPPBottleneck(16 * c, 16 * c),
                                    CSPLayer(16 * c, 16 * c, d, False, depthwise))
         self.channels = (4 * c, 8 * c, 16 * c)
+        self.c2_channels = 2 * c
 
-    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        x = self.dark2(self.stem(x))
-        c3 = self.dark3(x)
+    def forward(self, x: torch.Tensor, with_c2: bool = False) -> tuple[torch.Tensor, ...]:
+        """The stride 8, 16 and 32 maps (dark3 .. dark5); ``with_c2``: the stride-4 dark2 map first.
+
+        One forward for both, called as the module, so the exported ONNX node names keep their
+        ``/darknet/<stage>/`` scopes, which the RKNN float16 spans select by.
+        """
+        c2 = self.dark2(self.stem(x))
+        c3 = self.dark3(c2)
         c4 = self.dark4(c3)
         c5 = self.dark5(c4)
-        return c3, c4, c5
+        return (c2, c3, c4, c5) if with_c2 else (c3, c4, c5)
 
 
 class PAFPN(nn.Module):
@@ -381,10 +394,21 @@ class Backbone(nn.Module):
         self.up4 = nn.Upsample(scale_factor=4, mode="nearest")
         self.reg = nn.Sequential(_conv(d, d, 3, 1, cfg.depthwise), _conv(d, d, 3, 1, cfg.depthwise))
         self.cls = nn.Sequential(_conv(d, d, 3, 1, cfg.depthwise), _conv(d, d, 3, 1, cfg.depthwise))
+        self.detail = None
+        if cfg.detail:
+            # A 3x3 stride-2 conv keeps each stride-4 phase in its own kernel taps: where in its
+            # stride-8 cell a 1-3 px head sits, which the box needs to sub-pixel precision.
+            out = nn.Conv2d(d, d, 1)
+            nn.init.zeros_(out.weight)
+            nn.init.zeros_(out.bias)
+            self.detail = nn.Sequential(_conv(self.darknet.c2_channels, d, 3, 2, cfg.depthwise), out)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        p3, p4, p5 = self.pafpn(self.darknet(x))
+        levels = self.darknet(x, with_c2=self.detail is not None)
+        p3, p4, p5 = self.pafpn(levels[-3:])
         f = self.stems[0](p3) + self.up2(self.stems[1](p4)) + self.up4(self.stems[2](p5))
+        if self.detail is not None:
+            f = f + self.detail(levels[0])
         return torch.cat([self.reg(f), self.cls(f)], dim=1)
 
 
