@@ -166,3 +166,22 @@ def test_frames_sweep_helper(stld_root, two_models, tmp_path):
     assert sorted(r["n_frames"] for r in res.values()) == [1, 3]
     evaluate_cli.plot_frames_sweep(res, tmp_path / "sweep.png")
     assert (tmp_path / "sweep.png").stat().st_size > 0
+
+
+def test_new_lr_mult_speeds_up_only_the_parameters_init_lacks():
+    """--new-lr-mult: a path the --init source lacks (detail=1) gets its own AdamW groups at the
+    multiplied lr; the rest keep --lr, and without the flag the groups are the old two."""
+    model = build_model(VitlrConfig.micro(3, detail=1))
+    src = build_model(VitlrConfig.micro(3))
+    new = frozenset(k for k, _ in model.named_parameters()) - set(src.state_dict())
+    assert new and all(k.startswith("backbone.detail.") for k in new)
+    groups = train_cli.param_groups(model, 0.05, 1e-3, new, 10.0)
+    ids = {id(p): k for k, p in model.named_parameters()}
+    for g in groups:
+        names = {ids[id(p)] for p in g["params"]}
+        assert g["lr"] == pytest.approx(1e-2 if names <= new else 1e-3)
+        assert names <= new or not names & new
+    assert sum(len(g["params"]) for g in groups) == len(ids)
+    assert len(train_cli.param_groups(model, 0.05, 1e-3, new, 1.0)) == 2
+    with pytest.raises(Exception, match="new-lr-mult"):
+        train_cli.TrainConfig(new_lr_mult=0.0)

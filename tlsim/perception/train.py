@@ -97,11 +97,16 @@ class TrainConfig:
                                                              "and crops centre on them alike (1 = off)"})
     schedule_steps: int = field(default=0, metadata={"help": "length of the cosine schedule in steps "
                                                              "(0 = epochs x steps per epoch)"})
+    new_lr_mult: float = field(default=1.0, metadata={"help": "with --init: learning-rate multiplier of the parameters "
+                                                          "the source model does not have (a path it lacks, such as "
+                                                          "--model detail=1), so they can catch up with the rest"})
 
     def __post_init__(self) -> None:
         for key in ("epochs", "batch", "threads"):
             if getattr(self, key) < 1:
                 raise ConfigError(f"--{key.replace('_', '-')} {getattr(self, key)} is not positive", "pass a value >= 1")
+        if not self.new_lr_mult > 0:
+            raise ConfigError(f"--new-lr-mult {self.new_lr_mult} is not positive", "pass a multiplier > 0 (1 = off)")
         if self.lr <= 0 or not 0 <= self.ema_decay < 1:
             raise ConfigError(f"--lr {self.lr} / --ema-decay {self.ema_decay} out of range", "use lr > 0 and 0 <= ema-decay < 1")
         if self.crop != "auto":
@@ -112,7 +117,7 @@ class TrainConfig:
 
 #: Fields that fix what the checkpoint is; --resume refuses to change them.
 _RUN_IDENTITY = ("frames", "frame_stride", "size", "model", "input_size", "state_set", "crop", "seed", "batch",
-                 "data_format", "init", "balance", "near_weight", "near_m", "flicker_weight", "extra_data")
+                 "data_format", "init", "balance", "near_weight", "near_m", "flicker_weight", "extra_data", "new_lr_mult")
 
 
 def _parse_size(text: str, flag: str, allow_zero: bool = False) -> tuple[int, int]:
@@ -191,12 +196,18 @@ def _parse_overrides(text: str, cls) -> dict:
     return raw
 
 
-def param_groups(model, weight_decay: float):
-    """AdamW groups: decay on conv weights only (not on norms, biases, the query embedding)."""
-    decay, no_decay = [], []
+def param_groups(model, weight_decay: float, lr: float, new: frozenset = frozenset(), new_lr_mult: float = 1.0):
+    """AdamW groups: decay on conv weights only (not on norms, biases, the query embedding); the
+    parameters named in ``new`` (not in the --init source) at ``new_lr_mult`` times ``lr``."""
+    groups = {}
     for name, p in model.named_parameters():
-        (no_decay if p.ndim <= 1 or name.endswith(("query_embed", "cell_pos")) else decay).append(p)
-    return [{"params": decay, "weight_decay": weight_decay}, {"params": no_decay, "weight_decay": 0.0}]
+        decay = not (p.ndim <= 1 or name.endswith(("query_embed", "cell_pos")))
+        fresh = name in new and new_lr_mult != 1.0
+        g = groups.setdefault((decay, fresh), {"params": [], "weight_decay": weight_decay if decay else 0.0,
+                                               "lr": lr * (new_lr_mult if fresh else 1.0)})
+        g["params"].append(p)
+    # a fixed group order, so a resumed optimiser state lines up
+    return [groups[k] for k in ((True, False), (False, False), (True, True), (False, True)) if k in groups]
 
 
 def lr_lambda(step: int, warmup: int, total: int, min_ratio: float) -> float:
@@ -357,17 +368,22 @@ def train(cfg: TrainConfig, argv: list[str] | None = None) -> dict:
     # 2. model, optimiser, schedule, EMA
     torch.manual_seed(cfg.seed)
     model = build_model(mcfg)
-    if cfg.init and ck is None:
+    new_params = frozenset()
+    if cfg.init:
         from tlsim.perception.model import init_from, load_model_dir
 
         src, _ = load_model_dir(cfg.init)
-        skipped = init_from(model, src.state_dict(), src.cfg.frames)
-        print(f"initialised from {cfg.init} ({src.cfg.name}); not taken: {skipped or 'none'}", file=sys.stderr)
+        new_params = frozenset(k for k, _ in model.named_parameters()) - set(src.state_dict())
+        if ck is None:
+            skipped = init_from(model, src.state_dict(), src.cfg.frames)
+            print(f"initialised from {cfg.init} ({src.cfg.name}); not taken: {skipped or 'none'}; "
+                  f"new: {len(new_params)} tensors", file=sys.stderr)
     if cfg.channels_last:
         model = model.to(memory_format=torch.channels_last)
     model.train()
     criterion = VitlrLoss(loss_cfg, mcfg.num_states)
-    opt = torch.optim.AdamW(param_groups(model, cfg.weight_decay), lr=cfg.lr, betas=(0.9, 0.999))
+    opt = torch.optim.AdamW(param_groups(model, cfg.weight_decay, cfg.lr, new_params, cfg.new_lr_mult),
+                            lr=cfg.lr, betas=(0.9, 0.999))
     sched = torch.optim.lr_scheduler.LambdaLR(
         opt, lambda s: lr_lambda(s, cfg.warmup_steps, total_steps, cfg.min_lr_ratio))
     ema = Ema(model, cfg.ema_decay) if cfg.ema_decay > 0 else None
