@@ -6,7 +6,7 @@ For each committed model (vitlr1, vitlr3, vitlr5):
   plus the head on the cached window, post-processing included) on this machine, measured on
   the same ``frames`` frames for torch, onnx and rknn (the INT8 simulator; its wall time is no
   NPU figure);
-* ``npu_ms`` / ``npu_fps``: the NPU timing model's estimate (:mod:`tlsim.perception.npu`) for
+* ``npu_ms`` / ``npu_fps``: the NPU timing model's estimate (:mod:`tlsim.deploy.npu`) for
   RV1126 and RV1126B;
 * ``map50_fp32`` / ``map50_int8``: mAP@0.5 of the float ONNX model and of the INT8 RKNN model on
   the same fixed test frames (the first ``clips`` clips of the test split).
@@ -17,7 +17,14 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from tlsim.deploy import npu
+from tlsim.deploy.evaluate import evaluate_stream
+from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.quant import read_quant
+from tlsim.deploy.runtime import StreamingVitlr, make_backend
 from tlsim.errors import TlsimError
+from tlsim.vitlr.data import TargetPolicy, load_image, read_clips
+from tlsim.vitlr.model import load_model_dir
 
 MODELS = ("vitlr1", "vitlr3", "vitlr5")
 
@@ -32,21 +39,28 @@ def _ms_per_frame(stream, images, warmup: int = 2) -> float:
     return 1e3 * (time.perf_counter() - t0) / max(1, len(images) - warmup)
 
 
-def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, frames: int = 30,
-                     threads: int | None = None, models=MODELS) -> dict:
-    from tlsim.perception import npu
-    from tlsim.perception.data import TargetPolicy, load_image, read_clips
-    from tlsim.perception.evaluate import evaluate_stream
-    from tlsim.perception.model import load_model_dir
-    from tlsim.perception.rknn_build import read_quant
-    from tlsim.perception.runtime import StreamingVitlr, ensure_onnx, make_backend
-
+def bench_perception(
+    models_dir: Path,
+    data: str = "data/stld",
+    clips: int = 4,
+    frames: int = 30,
+    threads: int | None = None,
+    models=MODELS,
+) -> dict:
     test = read_clips(data, "test")[:clips]
     if not test:
-        raise TlsimError(f"{data} has no test split", "generate the dataset: python -m tlsim.render.dataset --out data/stld --seed 0")
+        raise TlsimError(
+            f"{data} has no test split", "generate the dataset: python -m tlsim.render.dataset --out data/stld --seed 0"
+        )
     images = [load_image(f.path) for c in test for f in c.frames][:frames]
-    out: dict = {"data": data, "test_clips": len(test), "test_frames": sum(len(c.frames) for c in test),
-                 "timing_frames": len(images), "threads": threads, "models": {}}
+    out: dict = {
+        "data": data,
+        "test_clips": len(test),
+        "test_frames": sum(len(c.frames) for c in test),
+        "timing_frames": len(images),
+        "threads": threads,
+        "models": {},
+    }
     cal = npu.calibrate()
     out["npu_anchors"] = cal.anchors
     for name in models:
@@ -66,8 +80,9 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
             est = npu.estimate(onnx_dir, model.cfg.frames, chip, quant=quant)
             entry["npu_ms"][chip] = round(est["ms"], 2)
             entry["npu_fps"][chip] = round(est["fps"], 1)
-        entry["npu_ms_full_model_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126", streaming=False,
-                                                               quant=quant)["ms"], 2)
+        entry["npu_ms_full_model_rv1126"] = round(
+            npu.estimate(onnx_dir, model.cfg.frames, "rv1126", streaming=False, quant=quant)["ms"], 2
+        )
         # All-INT8 figure too: the cache claim (ViTLR-5 vs ViTLR-3) compares like with like.
         entry["npu_ms_all_int8_rv1126"] = round(npu.estimate(onnx_dir, model.cfg.frames, "rv1126")["ms"], 2)
         entry["backend_ms"] = {}
@@ -84,6 +99,10 @@ def bench_perception(models_dir: Path, data: str = "data/stld", clips: int = 4, 
         out["models"][name] = entry
     m = out["models"]
     if "npu_ms" in m.get("vitlr3", {}) and "npu_ms" in m.get("vitlr5", {}):
-        out["vitlr5_over_vitlr3_npu_cost"] = round(m["vitlr5"]["npu_ms_all_int8_rv1126"] / m["vitlr3"]["npu_ms_all_int8_rv1126"], 3)
-        out["vitlr5_over_vitlr3_npu_cost_as_deployed"] = round(m["vitlr5"]["npu_ms"]["rv1126"] / m["vitlr3"]["npu_ms"]["rv1126"], 3)
+        out["vitlr5_over_vitlr3_npu_cost"] = round(
+            m["vitlr5"]["npu_ms_all_int8_rv1126"] / m["vitlr3"]["npu_ms_all_int8_rv1126"], 3
+        )
+        out["vitlr5_over_vitlr3_npu_cost_as_deployed"] = round(
+            m["vitlr5"]["npu_ms"]["rv1126"] / m["vitlr3"]["npu_ms"]["rv1126"], 3
+        )
     return out

@@ -2,7 +2,7 @@
 
 Each :meth:`VitlrRecognizer.infer` call is one new camera frame: the backbone runs on it once,
 the ring buffer of the last n frames' features feeds the temporal head
-(:class:`tlsim.perception.runtime.StreamingVitlr`), and the shared post-processing turns the
+(:class:`tlsim.deploy.runtime.StreamingVitlr`), and the shared post-processing turns the
 query outputs into :class:`~tlsim.recognition.base.Detection` objects in frame pixels.
 """
 
@@ -12,8 +12,13 @@ import json
 import os
 from pathlib import Path
 
+from tlsim.deploy import npu
+from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.quant import read_quant
+from tlsim.deploy.runtime import StreamingVitlr, make_backend
 from tlsim.recognition.base import Detection
 from tlsim.signals import SignalState
+from tlsim.vitlr.model import load_model_dir
 
 #: Detections below this score never reach the selector, whatever the model's best-F1 threshold.
 MIN_SCORE = 0.05
@@ -32,11 +37,14 @@ class VitlrRecognizer:
         progress: callable(str) for start-up progress lines.
     """
 
-    def __init__(self, model_dir: str | os.PathLike, backend: str = "rknn", score_threshold: float | None = None,
-                 threads: int | None = None, progress=None) -> None:
-        from tlsim.perception.model import load_model_dir
-        from tlsim.perception.runtime import StreamingVitlr, make_backend
-
+    def __init__(
+        self,
+        model_dir: str | os.PathLike,
+        backend: str = "rknn",
+        score_threshold: float | None = None,
+        threads: int | None = None,
+        progress=None,
+    ) -> None:
         self.model_dir = Path(model_dir)
         model, self.meta = load_model_dir(self.model_dir)
         self.cfg = model.cfg
@@ -63,8 +71,10 @@ class VitlrRecognizer:
     def infer_image(self, image) -> list[Detection]:
         """Detections for one (H, W, 3) uint8 RGB image, streamed after the previous ones."""
         dets = self.stream.push(image)
-        return [Detection(tuple(float(v) for v in box), self._states[int(s)], float(score))
-                for box, s, score in zip(dets.boxes, dets.states, dets.scores)]
+        return [
+            Detection(tuple(float(v) for v in box), self._states[int(s)], float(score))
+            for box, s, score in zip(dets.boxes, dets.states, dets.scores)
+        ]
 
     def infer(self, frame) -> list[Detection]:
         """Detections for a :class:`tlsim.render.renderer.Frame`."""
@@ -72,13 +82,15 @@ class VitlrRecognizer:
 
     def npu_latency_s(self, chip: str = "rv1126") -> float:
         """The NPU timing model's per-frame (streaming) latency of this model on ``chip`` [s]."""
-        from tlsim.perception import npu
-        from tlsim.perception.rknn_build import read_quant
-        from tlsim.perception.runtime import ensure_onnx
-
         quant = read_quant(self.model_dir)  # the deployed build's float16 layers cost more
         return npu.estimate(ensure_onnx(self._model, self.model_dir), self.cfg.frames, chip, quant=quant)["ms"] / 1e3
 
 
-_STATE_OF = {"red": SignalState.RED, "yellow": SignalState.YELLOW, "red_yellow": SignalState.RED_YELLOW,
-             "green": SignalState.GREEN, "off": SignalState.OFF, "unknown": SignalState.UNKNOWN}
+_STATE_OF = {
+    "red": SignalState.RED,
+    "yellow": SignalState.YELLOW,
+    "red_yellow": SignalState.RED_YELLOW,
+    "green": SignalState.GREEN,
+    "off": SignalState.OFF,
+    "unknown": SignalState.UNKNOWN,
+}

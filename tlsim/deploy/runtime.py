@@ -1,0 +1,148 @@
+"""Streaming ViTLR inference on three backends: ``torch``, ``onnx`` and ``rknn``.
+
+Every backend exposes the two halves of the network with numpy in and out:
+
+* ``backbone(x)``: x float32 (1, 3, H, W) RGB in [0, 1] -> features (1, 2 D_f, H/8, W/8);
+* ``head(feats)``: n feature maps, oldest first -> ``(boxes (1, 4, qh, qw), logits (1, l + 1, qh, qw))``.
+
+:class:`StreamingVitlr` runs the backbone once per new frame, keeps the last
+``(n - 1) * frame_stride + 1`` feature maps in a ring buffer and feeds the n it needs to the
+head. Before the buffer is full the first frame's features stand in for the missing past (as
+:func:`tlsim.vitlr.data.frame_window` does in training and evaluation), so the stream gives
+the same output as the full model run on the same window. Decoding is
+:func:`tlsim.vitlr.postprocess.decode`, shared by all backends.
+
+The ``rknn`` backend is rknn-toolkit2's simulator executing the INT8 model for ``rv1126b`` (see
+:mod:`tlsim.deploy.rknn_build`); it is built from the ONNX files at start-up because the
+simulator cannot run a saved ``.rknn`` file on x86.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+import torch
+
+from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.rknn_build import RknnBackend
+from tlsim.errors import ConfigError
+from tlsim.vitlr.postprocess import Detections, Letterbox, decode, maps_to_queries, to_input
+
+BACKENDS = ("torch", "onnx", "rknn")
+
+
+class TorchBackend:
+    """The float32 PyTorch model (``torch.no_grad``), ``threads`` CPU threads (None: torch's default)."""
+
+    name = "torch"
+
+    def __init__(self, model, threads: int | None = None) -> None:
+        if threads:
+            torch.set_num_threads(int(threads))
+        self.model = model.eval()
+
+    def backbone(self, x: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.model.backbone(torch.from_numpy(np.ascontiguousarray(x))).numpy()
+
+    def head(self, feats) -> tuple[np.ndarray, np.ndarray]:
+        with torch.no_grad():
+            boxes, logits = self.model.temporal_head.forward_maps([torch.from_numpy(f) for f in feats])
+        return boxes.numpy(), logits.numpy()
+
+
+class OnnxBackend:
+    """onnxruntime on ``backbone.onnx`` and ``head.onnx`` (float32, CPU)."""
+
+    name = "onnx"
+
+    def __init__(self, onnx_dir: str | os.PathLike, threads: int | None = None) -> None:
+        onnx_dir = Path(onnx_dir)
+        opts = ort.SessionOptions()
+        if threads:
+            opts.intra_op_num_threads = int(threads)
+            opts.inter_op_num_threads = 1
+        opts.log_severity_level = 3
+        self._bb = ort.InferenceSession(str(onnx_dir / "backbone.onnx"), opts, providers=["CPUExecutionProvider"])
+        self._hd = ort.InferenceSession(str(onnx_dir / "head.onnx"), opts, providers=["CPUExecutionProvider"])
+        self._head_inputs = [i.name for i in self._hd.get_inputs()]
+
+    def backbone(self, x: np.ndarray) -> np.ndarray:
+        return self._bb.run(None, {"frame": np.ascontiguousarray(x, dtype=np.float32)})[0]
+
+    def head(self, feats) -> tuple[np.ndarray, np.ndarray]:
+        boxes, logits = self._hd.run(None, dict(zip(self._head_inputs, feats)))
+        return boxes, logits
+
+
+class StreamingVitlr:
+    """Frame in, :class:`Detections` out, with the per-frame backbone cache.
+
+    Args:
+        backend: a backend object (``backbone``, ``head``).
+        cfg: the model's :class:`tlsim.vitlr.config.VitlrConfig`.
+        score_threshold: detections scoring below it are dropped.
+        max_detections: at most this many per frame.
+    """
+
+    def __init__(self, backend, cfg, score_threshold: float = 0.05, max_detections: int = 50) -> None:
+        self.backend, self.cfg = backend, cfg
+        self.score_threshold, self.max_detections = float(score_threshold), int(max_detections)
+        self._span = (cfg.frames - 1) * cfg.frame_stride + 1
+        self._buffer: collections.deque = collections.deque(maxlen=self._span)
+        self._letterbox: Letterbox | None = None
+
+    def reset(self) -> None:
+        """Forget the frame history (a new clip or episode)."""
+        self._buffer.clear()
+        self._letterbox = None
+
+    def window(self) -> list[np.ndarray]:
+        """The n cached feature maps the head reads now, oldest first."""
+        buf = list(self._buffer)
+        buf = [buf[0]] * (self._span - len(buf)) + buf  # start-up: the first frame stands in for the past
+        return buf[:: self.cfg.frame_stride]
+
+    def push(self, image: np.ndarray) -> Detections:
+        """Detections for ``image`` (H, W, 3) uint8 RGB, given the frames pushed before it."""
+        image = np.asarray(image)
+        if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+            raise ConfigError(
+                f"ViTLR expects an (H, W, 3) uint8 RGB frame, got {image.shape} {image.dtype}",
+                "pass the renderer's Frame.image (or a decoded RGB image)",
+            )
+        h, w = image.shape[:2]
+        if self._letterbox is None or (self._letterbox.src_w, self._letterbox.src_h) != (w, h):
+            self._letterbox = Letterbox.fit(w, h, self.cfg.input_w, self.cfg.input_h)
+            self._buffer.clear()
+        x = to_input(self._letterbox.apply(image))[None]
+        self._buffer.append(self.backend.backbone(x))
+        boxes, logits = self.backend.head(self.window())
+        qb, ql = maps_to_queries(np.asarray(boxes, np.float32), np.asarray(logits, np.float32))
+        return decode(qb[0], ql[0], self._letterbox, self.score_threshold, self.max_detections, self.cfg.nms_iou)
+
+
+def make_backend(
+    name: str, model, model_dir: str | os.PathLike, threads: int | None = None, progress=None, quant: dict | None = None
+):
+    """The backend ``name`` for a loaded model from ``model_dir``.
+
+    Args:
+        name: ``torch``, ``onnx`` or ``rknn``.
+        model: the :class:`tlsim.vitlr.model.Vitlr` (loaded with ``load_model_dir``).
+        model_dir: its folder (ONNX exports and the RKNN quantization choice live under it).
+        threads: CPU threads for torch / onnxruntime.
+        progress: callable(str) for start-up progress lines (the rknn build takes a while).
+        quant: rknn quantization settings overriding ``<model_dir>/rknn/quant.json``.
+    """
+    if name == "torch":
+        return TorchBackend(model, threads)
+    if name == "onnx":
+        return OnnxBackend(ensure_onnx(model, model_dir), threads)
+    if name == "rknn":
+        return RknnBackend.build(model, model_dir, progress=progress, quant=quant)
+    raise ConfigError(f"unknown ViTLR backend {name!r}", f"use one of: {', '.join(BACKENDS)}")
