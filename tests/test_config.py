@@ -41,14 +41,17 @@ def test_missing_required_key():
         from_dict(Outer, {}, source="f.yaml")
 
 
-@pytest.mark.parametrize("data, fragment", [
-    ({"name": 3}, "expected a string"),
-    ({"name": "x", "inner": {"speed_mps": "fast"}}, "expected a number"),
-    ({"name": "x", "inner": {"mode": "c"}}, "is not one of"),
-    ({"name": "x", "limit": True}, "expected an integer"),
-    ({"name": "x", "inner": {"speed_mps": float("nan")}}, "NaN"),
-    ({"name": "x", "items": {"mode": "a"}}, "expected a list"),
-])
+@pytest.mark.parametrize(
+    "data, fragment",
+    [
+        ({"name": 3}, "expected a string"),
+        ({"name": "x", "inner": {"speed_mps": "fast"}}, "expected a number"),
+        ({"name": "x", "inner": {"mode": "c"}}, "is not one of"),
+        ({"name": "x", "limit": True}, "expected an integer"),
+        ({"name": "x", "inner": {"speed_mps": float("nan")}}, "NaN"),
+        ({"name": "x", "items": {"mode": "a"}}, "expected a list"),
+    ],
+)
 def test_type_errors(data, fragment):
     with pytest.raises(ConfigError, match=fragment):
         from_dict(Outer, data, source="f.yaml")

@@ -19,7 +19,7 @@ from tlsim.scenes import load_scene
 
 DT = 0.1
 GREEN_NS = "GGGrrrrrGGGrrrrr"  # N/S through (and right) green
-LEFT_NS = "rrrGrrrrrrrGrrrr"   # N/S protected left arrow green, through red
+LEFT_NS = "rrrGrrrrrrrGrrrr"  # N/S protected left arrow green, through red
 YELLOW_NS = "yyyrrrrryyyrrrrr"
 GREEN_EW = "rrrrGGGrrrrrGGGr"
 YELLOW_EW = "rrrryyyrrrrryyyr"
@@ -92,10 +92,20 @@ def build(geometry, profile, states, route=ROUTE_N, t0=0.0, lat=lambda u: 0.0, l
         x, y = points[i] + d * (s - cum[i])
         x, y = x - d[1] * lat(u), y + d[0] * lat(u)
         fields = {key: (val(k, u) if callable(val) else val) for key, val in extra.items()}
-        samples.append(JudgeSample(
-            t_s=t0 + k * DT, x_m=float(x), y_m=float(y), yaw_rad=math.atan2(d[1], d[0]), speed_mps=v,
-            accel_mps2=a, lane_id=lane_of(u, x, y), route=tuple(route),
-            tls_states={"C": states(k, u) if callable(states) else states}, **fields))
+        samples.append(
+            JudgeSample(
+                t_s=t0 + k * DT,
+                x_m=float(x),
+                y_m=float(y),
+                yaw_rad=math.atan2(d[1], d[0]),
+                speed_mps=v,
+                accel_mps2=a,
+                lane_id=lane_of(u, x, y),
+                route=tuple(route),
+                tls_states={"C": states(k, u) if callable(states) else states},
+                **fields,
+            )
+        )
     return samples
 
 
@@ -156,8 +166,9 @@ def test_stopping_two_metres_before_the_line_on_red_is_correct(hdmap, lane_known
 
 def test_queued_behind_a_stopped_leader_at_red_is_correct(hdmap):
     judge = Judge(hdmap)
-    samples = build(S_IN_1, approach_and_stop(-20.0), RED,
-                    leader_gap_m=lambda k, u: 6.0 if u >= -25 else None, leader_speed_mps=0.0)
+    samples = build(
+        S_IN_1, approach_and_stop(-20.0), RED, leader_gap_m=lambda k, u: 6.0 if u >= -25 else None, leader_speed_mps=0.0
+    )
     assert kinds(run(judge, samples)) == ["stopped_correctly"]
 
 
@@ -288,8 +299,13 @@ def test_pulling_away_when_red_turns_green_is_no_false_stop(hdmap):
 def far_samples(accels=None, collisions=None, leader_gaps=None):
     n = len(accels or collisions or leader_gaps)
     profile = [(-200.0 + k, 10.0, (accels or [0.0] * n)[k]) for k in range(n)]
-    return build(S_IN_1, profile, GREEN_NS, collision=lambda k, u: bool((collisions or [False] * n)[k]),
-                 leader_gap_m=lambda k, u: (leader_gaps or [None] * n)[k])
+    return build(
+        S_IN_1,
+        profile,
+        GREEN_NS,
+        collision=lambda k, u: bool((collisions or [False] * n)[k]),
+        leader_gap_m=lambda k, u: (leader_gaps or [None] * n)[k],
+    )
 
 
 def test_hard_braking_counts_once_per_episode(hdmap):
@@ -321,19 +337,47 @@ def test_score_formula_and_summary_over_three_approaches(hdmap):
     """A false stop at S_in, an amber violation at W_in, a red run with a collision at N_in."""
     judge = Judge(hdmap)
     part_a = build(S_IN_1, approach_and_stop(-30.0, hold_s=5.0) + pull_away(-30.0, 40.0, 2.0), GREEN_NS)
-    w_in = (np.array([[-300.0, -4.8], [300.0, -4.8]]), 300.0 + LINE_Y,
-            lambda u, x, y: "W_in_1" if u <= 0 else (":C_13_1" if u < 27.2 else "E_out_1"))
-    part_b = build(w_in, cruise(-120, 30, 13.0), lambda k, u: GREEN_EW if u < -80 else YELLOW_EW,
-                   route=("W_in", "E_out"), t0=part_a[-1].t_s + DT)
-    n_in = (np.array([[-4.8, 300.0], [-4.8, -300.0]]), 300.0 + LINE_Y,
-            lambda u, x, y: "N_in_1" if u <= 0 else (":C_1_1" if u < 27.2 else "S_out_1"))
-    part_c = build(n_in, cruise(-40, 20, 10.0), RED, route=("N_in", "S_out"), t0=part_b[-1].t_s + DT,
-                   collision=lambda k, u: 5.0 <= u < 6.0, route_progress_m=60.0, route_length_m=100.0)
+    w_in = (
+        np.array([[-300.0, -4.8], [300.0, -4.8]]),
+        300.0 + LINE_Y,
+        lambda u, x, y: "W_in_1" if u <= 0 else (":C_13_1" if u < 27.2 else "E_out_1"),
+    )
+    part_b = build(
+        w_in,
+        cruise(-120, 30, 13.0),
+        lambda k, u: GREEN_EW if u < -80 else YELLOW_EW,
+        route=("W_in", "E_out"),
+        t0=part_a[-1].t_s + DT,
+    )
+    n_in = (
+        np.array([[-4.8, 300.0], [-4.8, -300.0]]),
+        300.0 + LINE_Y,
+        lambda u, x, y: "N_in_1" if u <= 0 else (":C_1_1" if u < 27.2 else "S_out_1"),
+    )
+    part_c = build(
+        n_in,
+        cruise(-40, 20, 10.0),
+        RED,
+        route=("N_in", "S_out"),
+        t0=part_b[-1].t_s + DT,
+        collision=lambda k, u: 5.0 <= u < 6.0,
+        route_progress_m=60.0,
+        route_length_m=100.0,
+    )
     events = run(judge, part_a + part_b + part_c)
     assert kinds(events) == ["false_stop", "crossed", "amber_violation", "red_violation", "collision"]
     s = judge.summary()
-    assert set(s) == {"score", "red_violations", "amber_violations", "stopped_correctly", "false_stops",
-                      "collisions", "hard_brakes", "route_completion", "events"}
+    assert set(s) == {
+        "score",
+        "red_violations",
+        "amber_violations",
+        "stopped_correctly",
+        "false_stops",
+        "collisions",
+        "hard_brakes",
+        "route_completion",
+        "events",
+    }
     assert (s["red_violations"], s["amber_violations"], s["false_stops"], s["collisions"]) == (1, 1, 1, 1)
     assert s["route_completion"] == pytest.approx(0.6)
     assert s["score"] == pytest.approx(0.6 * 0.7 * 0.85 * 0.6 * 0.95)

@@ -7,7 +7,7 @@ Importing tlsim registers the gymnasium environment ``tlsim/TrafficLight-v0`` an
 
 def _register() -> None:
     try:
-        import gymnasium
+        import gymnasium  # lazy: local to the registration so the package namespace stays empty (runs at import)
     except ImportError:  # pragma: no cover - gymnasium is a dependency
         return
     if "tlsim/TrafficLight-v0" not in gymnasium.registry:

@@ -9,6 +9,7 @@ that names the key path and the file.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import enum
 import os
 import types
@@ -60,27 +61,14 @@ def _where(source: str, path: str) -> str:
 
 def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
     origin = typing.get_origin(tp)
-    args = typing.get_args(tp)
     if tp is Any:
         return value
     if dataclasses.is_dataclass(tp):
         return _convert_dataclass(tp, value, source, path)
     if origin in (typing.Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        errors = []
-        for arg in args:
-            if arg is type(None):
-                continue
-            try:
-                return _convert(arg, value, source, path)
-            except ConfigError as err:
-                errors.append(err)
-        raise errors[0] if len(errors) == 1 else ConfigError(
-            f"{_where(source, path)}: value {value!r} matches none of {_type_name(tp)}",
-            "use a value of one of those types",
-        )
+        return _convert_union(tp, value, source, path)
     if origin is typing.Literal:
+        args = typing.get_args(tp)
         if value not in args:
             raise ConfigError(
                 f"{_where(source, path)}: {value!r} is not one of {', '.join(map(repr, args))}",
@@ -88,29 +76,80 @@ def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
             )
         return value
     if origin in (list, tuple):
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{_where(source, path)}: expected a list, got {type(value).__name__}", "write a YAML list")
-        if origin is tuple and args and args[-1] is not Ellipsis:
-            if len(value) != len(args):
-                raise ConfigError(
-                    f"{_where(source, path)}: expected {len(args)} values, got {len(value)}",
-                    f"write a list of {len(args)} values",
-                )
-            return tuple(_convert(a, v, source, f"{path}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
-        item = args[0] if args else Any
-        items = [_convert(item, v, source, f"{path}[{i}]") for i, v in enumerate(value)]
-        return tuple(items) if origin is tuple else items
+        return _convert_sequence(tp, value, source, path)
     if origin is dict:
-        if not isinstance(value, dict):
-            raise ConfigError(f"{_where(source, path)}: expected a mapping, got {type(value).__name__}", "write a YAML mapping")
-        kt, vt = args if args else (Any, Any)
-        return {_convert(kt, k, source, path): _convert(vt, v, source, f"{path}.{k}") for k, v in value.items()}
+        return _convert_mapping(tp, value, source, path)
     if isinstance(tp, type) and issubclass(tp, enum.Enum):
+        return _convert_enum(tp, value, source, path)
+    if tp in (bool, float, int, str):
+        return _convert_scalar(tp, value, source, path)
+    raise TypeError(f"unsupported config type {tp!r} at {path}")  # programming error, not user input
+
+
+def _convert_union(tp: Any, value: Any, source: str, path: str) -> Any:
+    """The first member type ``value`` converts to; ``None`` only where the union allows it."""
+    args = typing.get_args(tp)
+    if value is None and type(None) in args:
+        return None
+    errors = []
+    for arg in args:
+        if arg is type(None):
+            continue
         try:
-            return tp[value.upper()] if isinstance(value, str) else tp(value)
-        except (KeyError, ValueError):
-            names = ", ".join(m.name.lower() for m in tp)
-            raise ConfigError(f"{_where(source, path)}: {value!r} is not one of {names}", "use one of the listed values") from None
+            return _convert(arg, value, source, path)
+        except ConfigError as err:
+            errors.append(err)
+    # one candidate type: its own, more specific message; several: a summary naming the union
+    raise (
+        errors[0]
+        if len(errors) == 1
+        else ConfigError(
+            f"{_where(source, path)}: value {value!r} matches none of {_type_name(tp)}",
+            "use a value of one of those types",
+        )
+    )
+
+
+def _convert_sequence(tp: Any, value: Any, source: str, path: str) -> Any:
+    """A ``list[X]``, ``tuple[X, ...]`` or fixed-length ``tuple[X, Y]`` from a YAML list."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f"{_where(source, path)}: expected a list, got {type(value).__name__}", "write a YAML list")
+    if origin is tuple and args and args[-1] is not Ellipsis:
+        if len(value) != len(args):
+            raise ConfigError(
+                f"{_where(source, path)}: expected {len(args)} values, got {len(value)}",
+                f"write a list of {len(args)} values",
+            )
+        return tuple(_convert(a, v, source, f"{path}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
+    item = args[0] if args else Any
+    items = [_convert(item, v, source, f"{path}[{i}]") for i, v in enumerate(value)]
+    return tuple(items) if origin is tuple else items
+
+
+def _convert_mapping(tp: Any, value: Any, source: str, path: str) -> dict:
+    if not isinstance(value, dict):
+        raise ConfigError(
+            f"{_where(source, path)}: expected a mapping, got {type(value).__name__}", "write a YAML mapping"
+        )
+    args = typing.get_args(tp)
+    kt, vt = args if args else (Any, Any)
+    return {_convert(kt, k, source, path): _convert(vt, v, source, f"{path}.{k}") for k, v in value.items()}
+
+
+def _convert_enum(tp: type[enum.Enum], value: Any, source: str, path: str) -> enum.Enum:
+    """An enum member by its name in any case (YAML writes ``red``), or else by its value."""
+    try:
+        return tp[value.upper()] if isinstance(value, str) else tp(value)
+    except (KeyError, ValueError):
+        names = ", ".join(m.name.lower() for m in tp)
+        raise ConfigError(
+            f"{_where(source, path)}: {value!r} is not one of {names}", "use one of the listed values"
+        ) from None
+
+
+def _convert_scalar(tp: type, value: Any, source: str, path: str) -> Any:
+    """A bool, float, int or str, without YAML's silent coercions (``true`` is no number, ``1`` no bool)."""
     if tp is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{_where(source, path)}: expected true/false, got {value!r}", "write true or false")
@@ -126,11 +165,9 @@ def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(f"{_where(source, path)}: expected an integer, got {value!r}", "write an integer")
         return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{_where(source, path)}: expected a string, got {value!r}", "write a string")
-        return value
-    raise TypeError(f"unsupported config type {tp!r} at {path}")  # programming error, not user input
+    if not isinstance(value, str):
+        raise ConfigError(f"{_where(source, path)}: expected a string, got {value!r}", "write a string")
+    return value
 
 
 def _convert_dataclass(cls: Any, value: Any, source: str, path: str) -> Any:
@@ -169,8 +206,6 @@ def _convert_dataclass(cls: Any, value: Any, source: str, path: str) -> Any:
 
 
 def _closest(key: str, options: list[str]) -> str | None:
-    import difflib
-
     match = difflib.get_close_matches(key, options, n=1, cutoff=0.6)
     return match[0] if match else None
 

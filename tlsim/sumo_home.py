@@ -18,9 +18,12 @@ def sumo_home() -> Path:
     if env and Path(env, "bin").is_dir():
         return Path(env)
     try:
-        import sumo  # the eclipse-sumo wheel: only a path holder
+        import sumo  # lazy: the eclipse-sumo wheel (only a path holder) is optional when $SUMO_HOME is set
     except ImportError:
-        raise TlsimError("SUMO is not installed (package eclipse-sumo missing)", "run `make test` or `pip install eclipse-sumo==1.28.0`") from None
+        raise TlsimError(
+            "SUMO is not installed (package eclipse-sumo missing)",
+            "run `make test` or `pip install eclipse-sumo==1.28.0`",
+        ) from None
     return Path(sumo.SUMO_HOME)
 
 

@@ -45,13 +45,22 @@ def test_limits_and_no_reverse(cross4_map):
 
 
 def test_localization_noise_statistics():
-    noise = LocalizationNoise(long_std_m=0.3, lat_std_m=0.1, yaw_std_rad=0.002, pitch_std_rad=0.001,
-                              bias_long_m=0.5, bias_lat_m=0.2, bias_yaw_rad=0.003, bias_pitch_rad=0.001, bias_tau_s=2.0)
+    noise = LocalizationNoise(
+        long_std_m=0.3,
+        lat_std_m=0.1,
+        yaw_std_rad=0.002,
+        pitch_std_rad=0.001,
+        bias_long_m=0.5,
+        bias_lat_m=0.2,
+        bias_yaw_rad=0.003,
+        bias_pitch_rad=0.001,
+        bias_tau_s=2.0,
+    )
     loc = Localizer(noise, np.random.default_rng(0))
     errs = []
     truth = Pose(10.0, 20.0, 0.0, 0.7)
     for _ in range(20000):
-        est = loc.estimate(truth, 1 / 15)
+        loc.estimate(truth, 1 / 15)
         errs.append(loc.last_error.copy())
     errs = np.array(errs)
     assert errs.std(axis=0) == pytest.approx(loc.sigma, rel=0.15)

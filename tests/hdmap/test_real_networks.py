@@ -19,8 +19,11 @@ GAME_CONFIGS = ["cross", "square", "grid6", "corridor", "fkk_in", "bs3d", "DRT",
 
 
 def _available():
-    out = [pytest.param(str(sumo_home.game_dir() / f"{name}.sumocfg"), id=name)
-           for name in GAME_CONFIGS if (sumo_home.game_dir() / f"{name}.sumocfg").is_file()]
+    out = [
+        pytest.param(str(sumo_home.game_dir() / f"{name}.sumocfg"), id=name)
+        for name in GAME_CONFIGS
+        if (sumo_home.game_dir() / f"{name}.sumocfg").is_file()
+    ]
     return out + [pytest.param("netgenerate", id="netgenerate-grid")]
 
 
@@ -43,7 +46,9 @@ def test_real_network(source, netgenerate_grid, tmp_path, monkeypatch):
             states = s.all_tls_states()
             for link in hdmap.links:
                 truth = SignalState.from_sumo(states[link.tls_id][link.index])
-                wrong_heads += sum(h.state(states[h.tls_id]) != truth for h in hdmap.heads_for_link(link.tls_id, link.index))
+                wrong_heads += sum(
+                    h.state(states[h.tls_id]) != truth for h in hdmap.heads_for_link(link.tls_id, link.index)
+                )
             ego_state = s.ego_state()
             nxt = s.ego_next_signals()
             if ego_state is None or not nxt or ego_state.lane_id not in hdmap.lanes:

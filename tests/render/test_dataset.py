@@ -28,8 +28,21 @@ def test_layout_and_labels(tiny):
         for fr in labels["frames"]:
             assert (out / "clips" / cid / fr["file"]).is_file()
             for light in fr["lights"]:
-                assert set(light) >= {"head_id", "box", "state", "state6", "visibility", "distance_m", "occluded",
-                                      "truncated", "blurred", "small", "flickered_dark", "relevant", "arrow"}
+                assert set(light) >= {
+                    "head_id",
+                    "box",
+                    "state",
+                    "state6",
+                    "visibility",
+                    "distance_m",
+                    "occluded",
+                    "truncated",
+                    "blurred",
+                    "small",
+                    "flickered_dark",
+                    "relevant",
+                    "arrow",
+                }
                 assert light["state"] in ("red", "yellow", "green", "off")
     card = (out / "card.md").read_text()
     assert "Table I" in card and "| train |" in card
@@ -50,7 +63,9 @@ def test_same_seed_same_clip(tiny, tmp_path):
     a = json.loads((out / "clips" / "c00000" / "labels.json").read_text())
     b = json.loads((tmp_path / "clips" / "c00000" / "labels.json").read_text())
     assert a == b
-    assert (out / "clips" / "c00000" / "frame_000003.jpg").read_bytes() == (tmp_path / "clips" / "c00000" / "frame_000003.jpg").read_bytes()
+    assert (out / "clips" / "c00000" / "frame_000003.jpg").read_bytes() == (
+        tmp_path / "clips" / "c00000" / "frame_000003.jpg"
+    ).read_bytes()
 
 
 def test_plans_vary_the_conditions():
@@ -72,7 +87,13 @@ def test_near_rare_mix_moves_only_distance_and_signal_mode():
     default = [plan_clip(3, i) for i in range(300)]
     near = [plan_clip(3, i, mix="near-rare") for i in range(300)]
     for d, n in zip(default, near):
-        assert (n.seed, n.scene, n.time_of_day_h, n.flicker, n.weather) == (d.seed, d.scene, d.time_of_day_h, d.flicker, d.weather)
+        assert (n.seed, n.scene, n.time_of_day_h, n.flicker, n.weather) == (
+            d.seed,
+            d.scene,
+            d.time_of_day_h,
+            d.flicker,
+            d.weather,
+        )
         assert 12 <= n.approach_m <= 80
     share_near = sum(n.approach_m < 45 for n in near) / len(near)
     share_dark = sum(n.signal_mode != "normal" for n in near) / len(near)
@@ -88,8 +109,12 @@ def test_train_only_extra_data_and_its_identity(tiny, tmp_path, capsys):
     splits = json.loads((out / "splits.json").read_text())
     assert splits == {"train": ["c00000", "c00001"], "val": [], "test": []}
     assert stats["train"]["clips"] == 2 and stats["val"]["clips"] == 0
-    assert json.loads((out / "dataset.json").read_text()) == {"seed": 5, "frames_per_clip": 2, "mix": "near-rare",
-                                                              "train_only": True}
+    assert json.loads((out / "dataset.json").read_text()) == {
+        "seed": 5,
+        "frames_per_clip": 2,
+        "mix": "near-rare",
+        "train_only": True,
+    }
     assert "--mix near-rare --train-only" in (out / "card.md").read_text()
     labels = json.loads((out / "clips" / "c00001" / "labels.json").read_text())
     assert labels["plan"]["approach_m"] == plan_clip(5, 1, labels["attempt"], "near-rare").approach_m
@@ -98,8 +123,25 @@ def test_train_only_extra_data_and_its_identity(tiny, tmp_path, capsys):
         generate(str(out), clips=3, frames=2, seed=5, workers=1)
     tiny_out, _ = tiny
     capsys.readouterr()
-    assert main(["--out", str(tiny_out), "--clips", "3", "--frames-per-clip", "4", "--seed", "11", "--mix",
-                 "near-rare", "--workers", "1"]) == 2
+    assert (
+        main(
+            [
+                "--out",
+                str(tiny_out),
+                "--clips",
+                "3",
+                "--frames-per-clip",
+                "4",
+                "--seed",
+                "11",
+                "--mix",
+                "near-rare",
+                "--workers",
+                "1",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "mix 'default', not 'near-rare'" in err[0] and "another --out" in err[0]
     assert not (tiny_out / "clips" / "c00003").exists()

@@ -24,8 +24,9 @@ def _scene(h: int = 96, w: int = 160) -> tuple[np.ndarray, np.ndarray]:
 def test_same_seed_same_frame():
     img, lamp = _scene()
     proc = isp.Isp()
-    kw = dict(lamp_mask=lamp, ev=1.0, gain_db=12.0, exposure_s=0.01, ego_speed_mps=10.0,
-              sun_uv=(20.0, 10.0), sun_strength=0.8)
+    kw = dict(
+        lamp_mask=lamp, ev=1.0, gain_db=12.0, exposure_s=0.01, ego_speed_mps=10.0, sun_uv=(20.0, 10.0), sun_strength=0.8
+    )
     a = proc.process(img, rng=np.random.default_rng(7), **kw)
     b = proc.process(img, rng=np.random.default_rng(7), **kw)
     c = proc.process(img, rng=np.random.default_rng(8), **kw)
@@ -60,15 +61,19 @@ def test_bloom_whitens_core_and_halo_keeps_hue():
 def test_led_closed_form_matches_monte_carlo():
     rng = np.random.default_rng(1)
     phase = rng.uniform(0.0, 1.0, size=200_000)
-    for exposure_s, pwm_hz, duty in [(1e-3, 90.0, 0.5), (2e-3, 100.0, 0.3), (1 / 8000, 90.0, 0.2),
-                                     (5e-3, 120.0, 0.5), (1 / 30, 90.0, 0.5)]:
+    for exposure_s, pwm_hz, duty in [
+        (1e-3, 90.0, 0.5),
+        (2e-3, 100.0, 0.3),
+        (1 / 8000, 90.0, 0.2),
+        (5e-3, 120.0, 0.5),
+        (1 / 30, 90.0, 0.5),
+    ]:
         mc = 1.0 - isp.led_lit_in_frame(exposure_s, phase, pwm_hz, duty).mean()
         closed = isp.led_dark_frame_probability(exposure_s, pwm_hz, duty)
         assert abs(mc - closed) < 0.02
         assert isp.led_visible_fraction(exposure_s, pwm_hz, duty) == pytest.approx(1 - closed)
         # the integrated on-fraction averages to the duty cycle
-        assert isp.led_on_fraction(exposure_s, phase, pwm_hz, duty).mean() == pytest.approx(
-            duty, abs=0.01)
+        assert isp.led_on_fraction(exposure_s, phase, pwm_hz, duty).mean() == pytest.approx(duty, abs=0.01)
     assert isp.led_dark_frame_probability(1 / 30, 90.0, 0.5) == 0.0
 
 
@@ -129,8 +134,7 @@ def test_exposure_schedule_modes():
     assert night.exposure_s == pytest.approx(1 / 30)
     assert night.ev + night.gain_db / (20 * np.log10(2)) == pytest.approx(6.0)
 
-    ramp = isp.ExposureSchedule(mode="ramp", ev_start=3.0, ev_end=-1.0, ramp_start_s=1.0,
-                                ramp_duration_s=2.0)
+    ramp = isp.ExposureSchedule(mode="ramp", ev_start=3.0, ev_end=-1.0, ramp_start_s=1.0, ramp_duration_s=2.0)
     s = ramp.start(rng)
     evs = []
     for _ in range(60):

@@ -4,8 +4,12 @@ import sys
 
 def test_preview_sheet(tmp_path):
     out = tmp_path / "sheet.png"
-    proc = subprocess.run([sys.executable, "-m", "tlsim.render.preview", "--scene", "cross4", "--out", str(out)],
-                          capture_output=True, text=True, timeout=1800)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tlsim.render.preview", "--scene", "cross4", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
     assert proc.returncode == 0, proc.stderr
     import cv2
 
@@ -18,8 +22,12 @@ def test_bench_render_cli(tmp_path):
     import json
 
     out = tmp_path / "render.json"
-    proc = subprocess.run([sys.executable, "-m", "tlsim.bench", "render", "--frames", "10", "--json", str(out)],
-                          capture_output=True, text=True, timeout=1800)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tlsim.bench", "render", "--frames", "10", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
     assert proc.returncode == 0, proc.stderr
     result = json.loads(out.read_text())
     assert result["width"] == 640 and result["height"] == 384 and result["frames_per_s"] > 0

@@ -8,7 +8,7 @@ from tlsim.render.dataset import card_generation, dataset_stats, render_one, wri
 from tlsim.render.relabel import RelabelError, main, relabel_dataset
 
 BLINK_CLIP = 16  # clip 16 of dataset seed 0 has its signals blinking
-FRAMES = 16      # its frame 15 has a near head whose lit lamp is above the frame
+FRAMES = 16  # its frame 15 has a near head whose lit lamp is above the frame
 
 
 def _states(labels):

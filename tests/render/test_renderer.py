@@ -47,7 +47,7 @@ def test_lit_head_boxes_hold_their_colour(cross4):
             if light.visibility < 0.9 or light.distance_m > 100:
                 continue
             u0, v0, u1, v1 = [int(round(c)) for c in light.box]
-            patch = img[max(v0 - 1, 0):v1 + 2, max(u0 - 1, 0):u1 + 2].reshape(-1, 3)
+            patch = img[max(v0 - 1, 0) : v1 + 2, max(u0 - 1, 0) : u1 + 2].reshape(-1, 3)
             r, g, b = patch[:, 0], patch[:, 1], patch[:, 2]
             if light.state == "red":
                 dominant = (r > 90) & (r > 1.6 * g) & (r > 1.6 * b)
@@ -123,7 +123,7 @@ def test_blinking_heads_are_labelled_by_what_the_camera_sees(cross4):
 
     def yellow_px(frame, box):
         u0, v0, u1, v1 = [int(round(c)) for c in box]
-        patch = frame.image.astype(int)[max(v0 - 1, 0):v1 + 2, max(u0 - 1, 0):u1 + 2].reshape(-1, 3)
+        patch = frame.image.astype(int)[max(v0 - 1, 0) : v1 + 2, max(u0 - 1, 0) : u1 + 2].reshape(-1, 3)
         r, g, b = patch[:, 0], patch[:, 1], patch[:, 2]
         return int(np.sum((r > 120) & (g > 60) & (r > 1.5 * b) & (g > 1.5 * b)))
 
@@ -149,7 +149,9 @@ def test_conditions_change_image_statistics(cross4):
     assert night < 0.5 * day
     assert glare[:192].mean() > shade[:192].mean() + 10  # the sun ahead brightens the upper half
     # a random-walk exposure moves the brightness frame to frame
-    walk = _render(hdmap, pose, replace(base, exposure=ExposureSpec(mode="random_walk", ev_std=0.8, tau_s=0.5)), frames=8)
+    walk = _render(
+        hdmap, pose, replace(base, exposure=ExposureSpec(mode="random_walk", ev_std=0.8, tau_s=0.5)), frames=8
+    )
     assert np.std([f.image.mean() for f in walk]) > 2.0
     # motion blur and JPEG leave shape and type alone
     frames = _render(hdmap, pose, replace(base, jpeg_quality=60))

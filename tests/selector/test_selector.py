@@ -1,6 +1,5 @@
 import math
 
-import numpy as np
 import pytest
 
 from tlsim.hdmap import HDMap
@@ -24,7 +23,7 @@ def test_selects_the_ego_lane_head_not_its_neighbour(cross4_map):
     cam = Camera()
     pose = Pose(4.8, -80.0, 0.0, math.pi / 2)
     governing = cross4_map.heads_for_link("C", 10)  # the through group of S_in
-    arrow = cross4_map.heads_for_link("C", 11)      # its left-arrow neighbour
+    arrow = cross4_map.heads_for_link("C", 11)  # its left-arrow neighbour
     sel = EgoLaneSelector(cam, [0.3, 0.2, 0.004, 0.004])
     proj = {p.head_id: p for p in sel.project(governing + arrow, pose)}
     dets = [_det(proj[h.id].uv, S.GREEN) for h in governing] + [_det(proj[h.id].uv, S.RED) for h in arrow]
@@ -54,19 +53,21 @@ def test_nothing_inside_the_circle_gives_no_selection(cross4_map):
 
 
 def test_arbiter_rules():
-    arb = TemporalArbiter(ArbiterConfig(hold_timeout_s=1.0, yellow_after_red_s=1.5, confirm_frames=2, green_confirm_s=1.0))
-    assert arb.update(S.RED, 0.9, 0.0) == S.RED            # from UNKNOWN at once
-    assert arb.update(S.YELLOW, 0.9, 0.5) == S.RED         # yellow straight after red stays red
-    assert arb.update(None, 0.0, 1.2) == S.RED             # gap held
-    assert arb.update(None, 0.0, 2.5) == S.UNKNOWN         # held too long
-    for t in (3.0, 3.2, 3.4, 3.6, 3.8):                    # green needs a second of evidence
+    arb = TemporalArbiter(
+        ArbiterConfig(hold_timeout_s=1.0, yellow_after_red_s=1.5, confirm_frames=2, green_confirm_s=1.0)
+    )
+    assert arb.update(S.RED, 0.9, 0.0) == S.RED  # from UNKNOWN at once
+    assert arb.update(S.YELLOW, 0.9, 0.5) == S.RED  # yellow straight after red stays red
+    assert arb.update(None, 0.0, 1.2) == S.RED  # gap held
+    assert arb.update(None, 0.0, 2.5) == S.UNKNOWN  # held too long
+    for t in (3.0, 3.2, 3.4, 3.6, 3.8):  # green needs a second of evidence
         assert arb.update(S.GREEN, 0.9, t) == S.UNKNOWN
     assert arb.update(S.GREEN, 0.9, 4.0) == S.GREEN
-    assert arb.update(S.RED, 0.9, 4.1) == S.GREEN          # one frame of red is flicker
+    assert arb.update(S.RED, 0.9, 4.1) == S.GREEN  # one frame of red is flicker
     assert arb.update(S.GREEN, 0.9, 4.2) == S.GREEN
     assert arb.update(S.RED, 0.9, 4.3) == S.GREEN
-    assert arb.update(S.RED, 0.9, 4.4) == S.RED            # two frames confirm
-    assert arb.update(S.OFF, 0.0, 4.5) == S.RED            # off holds the colour
+    assert arb.update(S.RED, 0.9, 4.4) == S.RED  # two frames confirm
+    assert arb.update(S.OFF, 0.0, 4.5) == S.RED  # off holds the colour
     assert 0.0 < arb.confidence <= 1.0 and arb.age_s(4.5) == pytest.approx(0.1)
 
 
@@ -83,16 +84,16 @@ def test_arbiter_releases_a_stop_to_green_only_on_a_second_of_green():
     # Missed frames (None) and OFF inside the run do not break it ...
     assert arb.update(None, 0.0, 1.7) == S.RED
     assert arb.update(S.OFF, 0.0, 1.8) == S.RED
-    assert arb.update(S.GREEN, 0.9, 1.8) == S.GREEN   # 0.8 .. 1.8 s of GREEN
+    assert arb.update(S.GREEN, 0.9, 1.8) == S.GREEN  # 0.8 .. 1.8 s of GREEN
     # ... but a gap longer than green_max_gap_s does.
     arb.reset()
     arb.update(S.RED, 0.9, 0.0)
     assert arb.update(S.GREEN, 0.9, 0.2) == S.RED
     assert arb.update(None, 0.0, 0.5) == S.RED
-    assert arb.update(S.GREEN, 0.9, 1.3) == S.RED     # 1.1 s after the first, but unseen for 1.1 s
+    assert arb.update(S.GREEN, 0.9, 1.3) == S.RED  # 1.1 s after the first, but unseen for 1.1 s
     for t in (1.7, 2.1):
         assert arb.update(S.GREEN, 0.9, t) == S.RED
-    assert arb.update(S.GREEN, 0.9, 2.3) == S.GREEN   # 1.3 .. 2.3 s
+    assert arb.update(S.GREEN, 0.9, 2.3) == S.GREEN  # 1.3 .. 2.3 s
     # Stopping colours still switch on the short rule.
     assert arb.update(S.YELLOW, 0.9, 2.4) == S.GREEN
     assert arb.update(S.YELLOW, 0.9, 2.5) == S.YELLOW
@@ -177,8 +178,11 @@ def test_heads_seen_side_on_do_not_crowd_the_ego_head(tjunction_map):
     proj = {p.head_id: p for p in sel.project(through + arrow, pose)}
     near = min(through, key=lambda h: proj[h.id].depth_m)
     others = tjunction_map.heads_within(pose.x_m, pose.y_m, 400.0)
-    side_on = [p for p in sel.project([h for h in others if h.group_id.startswith("C/S_in")], pose)
-               if math.dist(p.uv, proj[near.id].uv) < 0.5 * proj[near.id].radius_px]
+    side_on = [
+        p
+        for p in sel.project([h for h in others if h.group_id.startswith("C/S_in")], pose)
+        if math.dist(p.uv, proj[near.id].uv) < 0.5 * proj[near.id].radius_px
+    ]
     assert side_on, "the scene no longer puts a side-on head beside the ego's head: this test tests nothing"
     near_arrow = min(arrow, key=lambda h: proj[h.id].depth_m)
     dets = [_det(proj[near.id].uv, S.RED, 2.0), _det(proj[near_arrow.id].uv, S.GREEN, 2.0)]

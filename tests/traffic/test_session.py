@@ -5,7 +5,7 @@ import pytest
 from tlsim.errors import TrafficError
 from tlsim.scenes import load_scene
 from tlsim.signals import SignalState
-from tlsim.traffic import EGO_ID, SessionConfig, TrafficSession
+from tlsim.traffic import SessionConfig, TrafficSession
 
 
 @pytest.fixture(scope="module")

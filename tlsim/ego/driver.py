@@ -36,7 +36,9 @@ class OracleRouteDriver:
         stop_gap_m: where to stop: this far before the stop line [m].
     """
 
-    def __init__(self, session: TrafficSession, path: RoutePath, idm: IdmParams = IdmParams(), stop_gap_m: float = 1.0) -> None:
+    def __init__(
+        self, session: TrafficSession, path: RoutePath, idm: IdmParams = IdmParams(), stop_gap_m: float = 1.0
+    ) -> None:
         self.session = session
         self.path = path
         self.idm = idm

@@ -32,8 +32,13 @@ class IdmParams:
     a_min_mps2: float = -6.0
 
 
-def idm_accel(v_mps: float, v_desired_mps: float, gap_m: Optional[float] = None, v_lead_mps: float = 0.0,
-              p: IdmParams = IdmParams()) -> float:
+def idm_accel(
+    v_mps: float,
+    v_desired_mps: float,
+    gap_m: Optional[float] = None,
+    v_lead_mps: float = 0.0,
+    p: IdmParams = IdmParams(),
+) -> float:
     """IDM acceleration [m/s^2] at speed ``v_mps``, with an obstacle ``gap_m`` ahead moving at ``v_lead_mps``."""
     v_des = max(v_desired_mps, 0.1)
     acc = p.a_max_mps2 * (1.0 - (max(v_mps, 0.0) / v_des) ** p.delta)

@@ -42,7 +42,9 @@ class Localizer:
         c, s = math.cos(true.yaw_rad), math.sin(true.yaw_rad)
         dx = err[0] * c - err[1] * s
         dy = err[0] * s + err[1] * c
-        return Pose(true.x_m + dx, true.y_m + dy, true.z_m, true.yaw_rad + err[2], true.pitch_rad + err[3], true.roll_rad)
+        return Pose(
+            true.x_m + dx, true.y_m + dy, true.z_m, true.yaw_rad + err[2], true.pitch_rad + err[3], true.roll_rad
+        )
 
     @property
     def sigma(self) -> np.ndarray:

@@ -93,7 +93,7 @@ class RoutePath:
         if not len(idx):
             return np.zeros((0, 2))
         start = max(int(idx[0]) - 1, 0)
-        return self.points[start:int(idx[-1]) + 1]
+        return self.points[start : int(idx[-1]) + 1]
 
     def speed_limit_at(self, s_m: float) -> float:
         """Speed limit [m/s] of the lane at ``s_m``."""
@@ -103,7 +103,9 @@ class RoutePath:
         """Arclength [m] of the path point nearest to (x, y)."""
         a = self.points[:-1]
         seg = self.points[1:] - a
-        t = np.clip(((x_m - a[:, 0]) * seg[:, 0] + (y_m - a[:, 1]) * seg[:, 1]) / np.maximum(self._seg_len**2, 1e-12), 0, 1)
+        t = np.clip(
+            ((x_m - a[:, 0]) * seg[:, 0] + (y_m - a[:, 1]) * seg[:, 1]) / np.maximum(self._seg_len**2, 1e-12), 0, 1
+        )
         q = a + seg * t[:, None]
         d = np.hypot(q[:, 0] - x_m, q[:, 1] - y_m)
         i = int(np.argmin(d))

@@ -41,8 +41,17 @@ class EgoVehicle:
         limits: acceleration and speed limits.
     """
 
-    def __init__(self, hdmap: HDMap, lane_path: Sequence[str], front_s_m: float, speed_mps: float,
-                 length_m: float = 4.6, width_m: float = 1.85, limits: EgoLimits = EgoLimits()) -> None:
+    def __init__(
+        self,
+        hdmap: HDMap,
+        lane_path: Sequence[str],
+        front_s_m: float,
+        speed_mps: float,
+        length_m: float = 4.6,
+        width_m: float = 1.85,
+        limits: EgoLimits = EgoLimits(),
+    ) -> None:
+        # lazy: highway_env takes over 1 s to import (it registers gymnasium envs); only driving an ego needs it
         from highway_env.road.road import Road, RoadNetwork
 
         PolyLaneFixedWidth, ControlledVehicle = _highway_classes()
@@ -57,8 +66,11 @@ class EgoVehicle:
             if len(pts) < 2:
                 continue
             lane = hdmap.lanes[lid]
-            network.add_lane(f"p{k}", f"p{k + 1}", PolyLaneFixedWidth([tuple(p) for p in pts], width=lane.width_m,
-                                                                   speed_limit=lane.speed_mps))
+            network.add_lane(
+                f"p{k}",
+                f"p{k + 1}",
+                PolyLaneFixedWidth([tuple(p) for p in pts], width=lane.width_m, speed_limit=lane.speed_mps),
+            )
             self._lane_index[k] = (f"p{k}", f"p{k + 1}", 0)
         if not self._lane_index:
             raise TlsimError("the ego route has no drivable lane geometry", "check the route's lanes")
@@ -66,8 +78,9 @@ class EgoVehicle:
         cs = max(front_s_m - 0.5 * length_m, 0.0)
         x, y, yaw = self.path.pose_at(cs)
         first = self._index_at(cs)
-        self._veh = ControlledVehicle(road, np.array([x, y], float), heading=yaw, speed=float(speed_mps),
-                                      target_lane_index=first)
+        self._veh = ControlledVehicle(
+            road, np.array([x, y], float), heading=yaw, speed=float(speed_mps), target_lane_index=first
+        )
         # highway-env's bicycle uses LENGTH as the wheelbase-ish scale of the heading rate.
         self._veh.LENGTH = length_m
         self._veh.WIDTH = width_m
@@ -121,10 +134,12 @@ class EgoVehicle:
     # ------------------------------------------------------------------ control
     def step(self, accel_mps2: float, dt_s: float) -> None:
         """Apply ``accel_mps2`` (clipped to the limits; no reversing) for ``dt_s`` seconds."""
-        from highway_env.vehicle.kinematics import Vehicle
+        from highway_env.vehicle.kinematics import Vehicle  # lazy: highway_env, as in __init__
 
         if not math.isfinite(accel_mps2):
-            raise TlsimError(f"the agent returned a non-finite acceleration ({accel_mps2})", "return a finite number in m/s^2")
+            raise TlsimError(
+                f"the agent returned a non-finite acceleration ({accel_mps2})", "return a finite number in m/s^2"
+            )
         lim = self.limits
         a = float(np.clip(accel_mps2, -lim.max_decel_mps2, lim.max_accel_mps2))
         v = self.speed_mps
@@ -156,8 +171,9 @@ def _highway_classes():
       (``get_closest_lane_index``) after each step; the ego's lane comes from its route path
       instead, so the vehicle keeps following the lane it is steered along.
     """
+    # lazy: highway_env takes over 1 s to import (it registers gymnasium envs); only driving an ego needs it
     from highway_env.road.lane import PolyLaneFixedWidth
-    from highway_env.vehicle.controller import ControlledVehicle
+    from highway_env.vehicle.controller import ControlledVehicle  # lazy: see above
 
     class RouteLane(PolyLaneFixedWidth):
         def __init__(self, *args, **kwargs) -> None:
@@ -177,7 +193,7 @@ def _highway_classes():
             if lon[-1] >= 0:
                 i = n - 1
             else:
-                ahead = np.nonzero(lon[1:n - 1] >= 0)[0]
+                ahead = np.nonzero(lon[1 : n - 1] >= 0)[0]
                 i = int(ahead[-1]) + 1 if len(ahead) else 0
             return float(s[i] + lon[i]), float(lat[i])  # s[0] = 0
 

@@ -6,6 +6,7 @@ one or more per (approach, signal group), as the scene's ``signals`` section ask
 
 from __future__ import annotations
 
+import gzip
 import math
 import xml.etree.ElementTree as ET
 import xml.sax
@@ -32,33 +33,40 @@ FAR_SIDE_MARGIN_M = 1.5
 
 def read_net(net_file: Path):
     """Parse a network with sumolib; every failure is a :class:`NetworkError`."""
-    import sumolib
+    import sumolib  # lazy: sumolib costs 0.15 s to import; only building a map from a network needs it
 
     net_file = Path(net_file)
     if not net_file.is_file():
-        raise NetworkError(f"network {net_file} does not exist", "check the path, or rebuild the scene with `python -m tlsim.scenes build NAME`")
+        raise NetworkError(
+            f"network {net_file} does not exist",
+            "check the path, or rebuild the scene with `python -m tlsim.scenes build NAME`",
+        )
     try:
         return sumolib.net.readNet(str(net_file), withInternal=True, withPrograms=True, withConnections=True)
     except xml.sax.SAXParseException as err:
-        raise NetworkError(f"{net_file}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
-                           "fix the XML, or rebuild the network with netconvert") from None
+        raise NetworkError(
+            f"{net_file}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
+            "fix the XML, or rebuild the network with netconvert",
+        ) from None
     except Exception as err:  # sumolib raises assorted errors on files that are not networks
         _raise_if_malformed(net_file)
-        raise NetworkError(f"{net_file}: not a readable SUMO network ({type(err).__name__}: {err})",
-                           "pass a .net.xml built by netconvert") from None
+        raise NetworkError(
+            f"{net_file}: not a readable SUMO network ({type(err).__name__}: {err})",
+            "pass a .net.xml built by netconvert",
+        ) from None
 
 
 def _raise_if_malformed(path: Path) -> None:
     """Raise a NetworkError naming the line if ``path`` is not well-formed XML."""
-    import gzip
-
     opener = gzip.open if path.name.endswith(".gz") else open
     try:
         with opener(path, "rb") as fh:
             xml.sax.parse(fh, xml.sax.ContentHandler())
     except xml.sax.SAXParseException as err:
-        raise NetworkError(f"{path}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
-                           "fix the XML, or rebuild the network with netconvert") from None
+        raise NetworkError(
+            f"{path}: malformed XML at line {err.getLineNumber()} ({err.getMessage()})",
+            "fix the XML, or rebuild the network with netconvert",
+        ) from None
     except (OSError, EOFError) as err:
         raise NetworkError(f"{path}: cannot read ({err})", "check that the file is a (gzipped) .net.xml") from None
 
@@ -91,9 +99,15 @@ def build_lanes(net) -> dict[str, Lane]:
             if len(shape) < 2:
                 shape = np.vstack([shape, shape + 1e-3])
             lanes[lane.getID()] = Lane(
-                id=lane.getID(), edge_id=edge.getID(), index=lane.getIndex(), shape=shape,
-                width_m=float(lane.getWidth()), length_m=float(lane.getLength()), speed_mps=float(lane.getSpeed()),
-                allows_cars=bool(lane.allows("passenger")), internal=internal,
+                id=lane.getID(),
+                edge_id=edge.getID(),
+                index=lane.getIndex(),
+                shape=shape,
+                width_m=float(lane.getWidth()),
+                length_m=float(lane.getLength()),
+                speed_mps=float(lane.getSpeed()),
+                allows_cars=bool(lane.allows("passenger")),
+                internal=internal,
             )
     return lanes
 
@@ -110,8 +124,11 @@ def build_junctions(net) -> dict[str, Junction]:
 def _signatures(programs: Sequence[Sequence[str]], n_links: int) -> list[tuple]:
     sig = []
     for i in range(n_links):
-        sig.append(tuple(SignalState.from_sumo(ph[i]) if i < len(ph) else SignalState.UNKNOWN
-                         for prog in programs for ph in prog))
+        sig.append(
+            tuple(
+                SignalState.from_sumo(ph[i]) if i < len(ph) else SignalState.UNKNOWN for prog in programs for ph in prog
+            )
+        )
     return sig
 
 
@@ -121,6 +138,38 @@ def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], s
     Returns:
         ``(links, groups, heads, stop_lines, index)``.
     """
+    index = _lane_index(net, lanes)
+    links: list[Link] = []
+    groups: dict[str, SignalGroup] = {}
+    heads: list[SignalHead] = []
+    stop_lines: dict[str, StopLine] = {}
+    for tls in sorted(net.getTrafficLights(), key=lambda t: t.getID()):
+        tls_id = tls.getID()
+        for approach, ordered in _approach_groups(tls, lanes, additional):
+            approach_groups = []
+            for k, members in enumerate(ordered):
+                group = _signal_group(f"{tls_id}/{approach}/{k}", tls_id, approach, members, len(ordered), lanes)
+                groups[group.id] = group
+                approach_groups.append(group)
+                for link in _group_links(group, members):
+                    links.append(link)
+                    index.links_by_from_lane.setdefault(link.from_lane, []).append(link)
+                    index.link_by_key.setdefault((tls_id, link.index), []).append(link)
+                for lid in group.lanes:
+                    if lid not in stop_lines:
+                        stop_lines[lid] = _stop_line(lanes[lid])
+            junction_shape = _junction_shape(net, approach)
+            placements = _placements_for(signals, approach)
+            for k, group in enumerate(approach_groups):
+                for n, placement in enumerate(placements):
+                    head = place_head(group, k, n, placement, lanes, index.edge_lanes[approach], junction_shape)
+                    heads.append(head)
+                    index.heads_by_group.setdefault(group.id, []).append(head)
+    return links, groups, heads, stop_lines, index
+
+
+def _lane_index(net, lanes: dict[str, Lane]) -> MapIndex:
+    """A :class:`MapIndex` holding the lanes of each edge (by lane index) and each lane's outgoing connections."""
     index = MapIndex()
     for lane in lanes.values():
         index.edge_lanes.setdefault(lane.edge_id, []).append(lane.id)
@@ -138,67 +187,68 @@ def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], s
                     continue
                 outs.append((to_lane, conn.getViaLaneID() or "", conn.getDirection(), conn.getTLSID() or ""))
             index.outgoing[lane.getID()] = outs
+    return index
 
-    links: list[Link] = []
-    groups: dict[str, SignalGroup] = {}
-    heads: list[SignalHead] = []
-    stop_lines: dict[str, StopLine] = {}
-    for tls in sorted(net.getTrafficLights(), key=lambda t: t.getID()):
-        tls_id = tls.getID()
-        conns = [c for c in tls.getConnections()]  # (inLane, outLane, linkIndex)
-        if not conns:
+
+def _approach_groups(
+    tls, lanes: dict[str, Lane], additional: dict[str, list[list[str]]]
+) -> list[tuple[str, list[list[tuple]]]]:
+    """``(approach edge, signal groups)`` of one traffic light, by approach edge id.
+
+    A signal group is the list of ``(in_lane, out_lane, link_index)`` connections of one approach
+    whose states agree in every phase of every program; an approach's groups are ordered right to
+    left.
+    """
+    tls_id = tls.getID()
+    conns = [c for c in tls.getConnections()]  # (inLane, outLane, linkIndex)
+    if not conns:
+        return []
+    programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
+    programs += additional.get(tls_id, [])
+    n_links = max(i for _, _, i in conns) + 1
+    sig = _signatures(programs, n_links)
+    by_approach: dict[str, dict[tuple, list[tuple]]] = defaultdict(lambda: defaultdict(list))
+    for in_lane, out_lane, idx in conns:
+        if in_lane.getID() not in lanes or out_lane.getID() not in lanes:
             continue
-        programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
-        programs += additional.get(tls_id, [])
-        n_links = max(i for _, _, i in conns) + 1
-        sig = _signatures(programs, n_links)
-        by_approach: dict[str, dict[tuple, list[tuple]]] = defaultdict(lambda: defaultdict(list))
-        for in_lane, out_lane, idx in conns:
-            if in_lane.getID() not in lanes or out_lane.getID() not in lanes:
-                continue
-            if lanes[in_lane.getID()].internal:
-                # The second half of an indirect turn (waiting inside the junction): it has no
-                # stop line of its own and shares the link index of its entry connection.
-                continue
-            by_approach[in_lane.getEdge().getID()][sig[idx]].append((in_lane, out_lane, idx))
-        for approach, sig_groups in sorted(by_approach.items()):
-            # Order groups right to left (by their rightmost lane) so ids and pole stacking are stable.
-            ordered = sorted(sig_groups.values(), key=lambda g: (min(c[0].getIndex() for c in g), min(c[2] for c in g)))
-            approach_dirs = set()
-            for members in ordered:
-                for in_lane, out_lane, idx in members:
-                    approach_dirs.add(_direction(in_lane, out_lane))
-            for k, members in enumerate(ordered):
-                gid = f"{tls_id}/{approach}/{k}"
-                indices = tuple(sorted({c[2] for c in members}))
-                glanes = tuple(sorted({c[0].getID() for c in members}, key=lambda lid: lanes[lid].index))
-                dirs = {_direction(c[0], c[1]) for c in members}
-                arrow = "none"
-                if len(ordered) > 1 and dirs and dirs <= {"l", "L"}:
-                    arrow = "left"
-                elif len(ordered) > 1 and dirs and dirs <= {"r", "R"}:
-                    arrow = "right"
-                group = SignalGroup(gid, tls_id, approach, indices, glanes, arrow)
-                groups[gid] = group
-                for in_lane, out_lane, idx in members:
-                    conn = in_lane.getConnection(out_lane)
-                    via = conn.getViaLaneID() if conn is not None else ""
-                    link = Link(tls_id, idx, in_lane.getID(), out_lane.getID(), via or "", _direction(in_lane, out_lane), gid)
-                    links.append(link)
-                    index.links_by_from_lane.setdefault(link.from_lane, []).append(link)
-                    index.link_by_key.setdefault((tls_id, idx), []).append(link)
-                for lid in glanes:
-                    if lid not in stop_lines:
-                        stop_lines[lid] = _stop_line(lanes[lid])
-            junction_shape = _junction_shape(net, approach)
-            for k, members in enumerate(ordered):
-                group = groups[f"{tls_id}/{approach}/{k}"]
-                spec = _placements_for(signals, approach)
-                for n, placement in enumerate(spec):
-                    head = place_head(group, k, n, placement, lanes, index.edge_lanes[approach], junction_shape)
-                    heads.append(head)
-                    index.heads_by_group.setdefault(group.id, []).append(head)
-    return links, groups, heads, stop_lines, index
+        if lanes[in_lane.getID()].internal:
+            # The second half of an indirect turn (waiting inside the junction): it has no
+            # stop line of its own and shares the link index of its entry connection.
+            continue
+        by_approach[in_lane.getEdge().getID()][sig[idx]].append((in_lane, out_lane, idx))
+    # Order groups right to left (by their rightmost lane) so ids and pole stacking are stable.
+    return [
+        (approach, sorted(sig_groups.values(), key=lambda g: (min(c[0].getIndex() for c in g), min(c[2] for c in g))))
+        for approach, sig_groups in sorted(by_approach.items())
+    ]
+
+
+def _signal_group(
+    gid: str, tls_id: str, approach: str, members: list[tuple], n_groups: int, lanes: dict[str, Lane]
+) -> SignalGroup:
+    """The group of ``members``; it has arrow lamps when its approach has several groups and it only turns."""
+    indices = tuple(sorted({c[2] for c in members}))
+    glanes = tuple(sorted({c[0].getID() for c in members}, key=lambda lid: lanes[lid].index))
+    dirs = {_direction(c[0], c[1]) for c in members}
+    arrow = "none"
+    if n_groups > 1 and dirs and dirs <= {"l", "L"}:
+        arrow = "left"
+    elif n_groups > 1 and dirs and dirs <= {"r", "R"}:
+        arrow = "right"
+    return SignalGroup(gid, tls_id, approach, indices, glanes, arrow)
+
+
+def _group_links(group: SignalGroup, members: list[tuple]) -> list[Link]:
+    links = []
+    for in_lane, out_lane, idx in members:
+        conn = in_lane.getConnection(out_lane)
+        via = conn.getViaLaneID() if conn is not None else ""
+        links.append(
+            Link(
+                group.tls_id, idx, in_lane.getID(), out_lane.getID(), via or "", _direction(in_lane, out_lane), group.id
+            )
+        )
+    return links
 
 
 def _direction(in_lane, out_lane) -> str:
@@ -227,8 +277,13 @@ def _stop_line(lane: Lane) -> StopLine:
     cx, cy = lane.shape[-1]
     nx, ny = -math.sin(h), math.cos(h)
     half = 0.5 * lane.width_m
-    return StopLine(lane.id, (float(cx), float(cy)), (float(cx + nx * half), float(cy + ny * half)),
-                    (float(cx - nx * half), float(cy - ny * half)), h)
+    return StopLine(
+        lane.id,
+        (float(cx), float(cy)),
+        (float(cx + nx * half), float(cy + ny * half)),
+        (float(cx - nx * half), float(cy - ny * half)),
+        h,
+    )
 
 
 def _ray_depth(origin: np.ndarray, direction: np.ndarray, polygon: np.ndarray) -> float:
@@ -250,8 +305,15 @@ def _ray_depth(origin: np.ndarray, direction: np.ndarray, polygon: np.ndarray) -
     return best
 
 
-def place_head(group: SignalGroup, k: int, n: int, placement: HeadPlacement, lanes: dict[str, Lane],
-               approach_lanes: list[str], junction_shape: np.ndarray) -> SignalHead:
+def place_head(
+    group: SignalGroup,
+    k: int,
+    n: int,
+    placement: HeadPlacement,
+    lanes: dict[str, Lane],
+    approach_lanes: list[str],
+    junction_shape: np.ndarray,
+) -> SignalHead:
     """Place one head of ``group`` by convention (right-hand traffic).
 
     - ``near_side_pole``: on a pole ``POLE_OFFSET_M`` right of the approach's kerb-side lane edge,
@@ -291,7 +353,13 @@ def place_head(group: SignalGroup, k: int, n: int, placement: HeadPlacement, lan
         xy = group_center + fwd * (depth + FAR_SIDE_MARGIN_M)
     yaw = math.atan2(-fwd[1], -fwd[0])
     return SignalHead(
-        id=f"{group.id}#{n}", group_id=group.id, tls_id=group.tls_id, link_index=group.link_indices[0],
-        position=(float(xy[0]), float(xy[1]), float(height)), yaw_rad=yaw, placement=kind,
-        mount=(float(mount[0]), float(mount[1])), arrow=group.arrow,
+        id=f"{group.id}#{n}",
+        group_id=group.id,
+        tls_id=group.tls_id,
+        link_index=group.link_indices[0],
+        position=(float(xy[0]), float(xy[1]), float(height)),
+        yaw_rad=yaw,
+        placement=kind,
+        mount=(float(mount[0]), float(mount[1])),
+        arrow=group.arrow,
     )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Optional, Sequence
 
@@ -43,8 +42,9 @@ class HDMap:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_net(cls, net_file: str | Path, additional_files: Sequence[str | Path] = (),
-                 signals: SignalsSpec = SignalsSpec()) -> "HDMap":
+    def from_net(
+        cls, net_file: str | Path, additional_files: Sequence[str | Path] = (), signals: SignalsSpec = SignalsSpec()
+    ) -> "HDMap":
         """Build the map of ``net_file``.
 
         Args:
@@ -62,8 +62,10 @@ class HDMap:
         additional = _build.read_additional_programs([Path(a) for a in additional_files])
         links, groups, heads, stop_lines, index = _build.build(net, lanes, additional, signals)
         if not links:
-            raise NetworkError(f"{Path(net_file).name}: the network has no traffic lights (no signalized connections)",
-                               "use a network with traffic lights, e.g. build it with netconvert --tls.guess")
+            raise NetworkError(
+                f"{Path(net_file).name}: the network has no traffic lights (no signalized connections)",
+                "use a network with traffic lights, e.g. build it with netconvert --tls.guess",
+            )
         return cls(Path(net_file), lanes, junctions, links, groups, heads, stop_lines, index)
 
     @classmethod
@@ -120,7 +122,9 @@ class HDMap:
         return {h.id: h.state(tls_states[h.tls_id]) for h in self.heads if h.tls_id in tls_states}
 
     # ------------------------------------------------------------------ routes
-    def next_stop(self, lane_id: str, pos_m: float, route: Sequence[str], max_distance_m: float = 2000.0) -> Optional[NextStop]:
+    def next_stop(
+        self, lane_id: str, pos_m: float, route: Sequence[str], max_distance_m: float = 2000.0
+    ) -> Optional[NextStop]:
         """The next signalized stop line on ``route`` ahead of ``pos_m`` on ``lane_id``.
 
         Args:

@@ -17,10 +17,11 @@ class HighwayEnvIdm:
     """IDM acceleration from highway-env for given speeds and gaps."""
 
     def __init__(self, ego_length_m: float = 4.6) -> None:
+        # lazy: highway_env takes over 1 s to import (it registers gymnasium envs); only IDM agents need it
         from highway_env.road.lane import StraightLane
-        from highway_env.road.road import Road, RoadNetwork
-        from highway_env.vehicle.behavior import IDMVehicle
-        from highway_env.vehicle.kinematics import Vehicle
+        from highway_env.road.road import Road, RoadNetwork  # lazy: see above
+        from highway_env.vehicle.behavior import IDMVehicle  # lazy: see above
+        from highway_env.vehicle.kinematics import Vehicle  # lazy: see above
 
         net = RoadNetwork()
         net.add_lane("a", "b", StraightLane([0.0, 0.0], [100000.0, 0.0], speed_limit=50.0))
@@ -32,8 +33,14 @@ class HighwayEnvIdm:
         #: centre-to-centre standstill distance highway-env keeps [m]
         self.distance_wanted_m = float(IDMVehicle.DISTANCE_WANTED)
 
-    def accel(self, speed_mps: float, target_speed_mps: float, gap_m: Optional[float] = None,
-              front_speed_mps: float = 0.0, front_length_m: float = 4.5) -> float:
+    def accel(
+        self,
+        speed_mps: float,
+        target_speed_mps: float,
+        gap_m: Optional[float] = None,
+        front_speed_mps: float = 0.0,
+        front_length_m: float = 4.5,
+    ) -> float:
         """Acceleration [m/s^2] at ``speed_mps`` towards ``target_speed_mps``, following a front vehicle
         ``gap_m`` ahead (bumper to bumper) at ``front_speed_mps``; no front vehicle when ``gap_m`` is None."""
         ego = self.ego

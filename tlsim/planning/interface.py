@@ -71,10 +71,14 @@ def load_agent(name_or_path: str, **kwargs) -> Agent:
     try:
         spec.loader.exec_module(module)
     except Exception as err:
-        raise TlsimError(f"agent file {path} failed to load: {type(err).__name__}: {err}", "fix the agent file") from None
+        raise TlsimError(
+            f"agent file {path} failed to load: {type(err).__name__}: {err}", "fix the agent file"
+        ) from None
     factory = getattr(module, "make_agent", None)
     if factory is None:
-        raise TlsimError(f"agent file {path} defines no make_agent()", "add def make_agent(**kwargs) returning the agent")
+        raise TlsimError(
+            f"agent file {path} defines no make_agent()", "add def make_agent(**kwargs) returning the agent"
+        )
     agent = factory(**kwargs)
     for attr in ("act", "reset"):
         if not callable(getattr(agent, attr, None)):
@@ -91,7 +95,11 @@ def checked_action(value, agent_name: str) -> float:
     try:
         a = float(value)
     except (TypeError, ValueError):
-        raise TlsimError(f"agent {agent_name} returned {value!r}, not a number", "return an acceleration in m/s^2") from None
+        raise TlsimError(
+            f"agent {agent_name} returned {value!r}, not a number", "return an acceleration in m/s^2"
+        ) from None
     if not math.isfinite(a):
-        raise TlsimError(f"agent {agent_name} returned a non-finite acceleration ({a})", "return a finite acceleration in m/s^2")
+        raise TlsimError(
+            f"agent {agent_name} returned a non-finite acceleration ({a})", "return a finite acceleration in m/s^2"
+        )
     return a

@@ -37,8 +37,13 @@ class StopLineParams:
 class StopLinePlanner:
     """Rule-based planner (see the module docstring)."""
 
-    def __init__(self, params: StopLineParams = StopLineParams(), name: str = "stop_line", wants_ground_truth: bool = False,
-                 ego_length_m: float = 4.6) -> None:
+    def __init__(
+        self,
+        params: StopLineParams = StopLineParams(),
+        name: str = "stop_line",
+        wants_ground_truth: bool = False,
+        ego_length_m: float = 4.6,
+    ) -> None:
         self.params = params
         self.name = name
         self.wants_ground_truth = wants_ground_truth

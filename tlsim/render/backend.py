@@ -14,6 +14,11 @@ EGL when the plugin loads and falls back to TinyRenderer.
 from __future__ import annotations
 
 import math
+import os
+import pkgutil
+import shutil
+import sys
+import tempfile
 import zlib
 from dataclasses import dataclass
 from typing import Iterable, Literal, Optional
@@ -27,8 +32,16 @@ from tlsim.render.world import MATERIALS, WorldLayout
 RendererName = Literal["auto", "egl", "tiny"]
 
 #: Car paint colours (sRGB 0..1); a vehicle's colour is a stable hash of its id.
-PAINT = [(0.75, 0.75, 0.78), (0.12, 0.12, 0.13), (0.55, 0.05, 0.05), (0.10, 0.20, 0.45), (0.85, 0.85, 0.86),
-         (0.35, 0.36, 0.38), (0.20, 0.33, 0.22), (0.62, 0.52, 0.35)]
+PAINT = [
+    (0.75, 0.75, 0.78),
+    (0.12, 0.12, 0.13),
+    (0.55, 0.05, 0.05),
+    (0.10, 0.20, 0.45),
+    (0.85, 0.85, 0.86),
+    (0.35, 0.36, 0.38),
+    (0.20, 0.33, 0.22),
+    (0.62, 0.52, 0.35),
+]
 GLASS = (0.08, 0.10, 0.13)
 HIDDEN_Z = -60.0
 
@@ -37,9 +50,6 @@ class _quiet_stdout:
     """Silence C-level stdout and stderr (the EGL plugin prints its GL strings) for a block."""
 
     def __enter__(self):
-        import os
-        import sys
-
         sys.stdout.flush()
         sys.stderr.flush()
         self._saved = [os.dup(1), os.dup(2)]
@@ -49,8 +59,6 @@ class _quiet_stdout:
         return self
 
     def __exit__(self, *exc):
-        import os
-
         for fd, saved in zip((1, 2), self._saved):
             os.dup2(saved, fd)
             os.close(saved)
@@ -58,7 +66,7 @@ class _quiet_stdout:
 
 
 def _pb():
-    import pybullet
+    import pybullet  # lazy: it prints a build banner and loads the engine; only rendering processes need it
 
     return pybullet
 
@@ -81,8 +89,14 @@ class PybulletScene:
         near_m, far_m: clip planes [m].
     """
 
-    def __init__(self, layout: WorldLayout, camera: Camera, renderer: RendererName = "auto",
-                 near_m: float = 0.5, far_m: float = 600.0) -> None:
+    def __init__(
+        self,
+        layout: WorldLayout,
+        camera: Camera,
+        renderer: RendererName = "auto",
+        near_m: float = 0.5,
+        far_m: float = 600.0,
+    ) -> None:
         p = _pb()
         self.camera = camera
         self.near_m, self.far_m = near_m, far_m
@@ -97,7 +111,10 @@ class PybulletScene:
                 self.renderer_name = "egl"
             elif renderer == "egl":
                 self.close()
-                raise TlsimError("pybullet's EGL renderer plugin did not load", "install Mesa's libegl1 and libgl1-mesa-dri, or use renderer: tiny")
+                raise TlsimError(
+                    "pybullet's EGL renderer plugin did not load",
+                    "install Mesa's libegl1 and libgl1-mesa-dri, or use renderer: tiny",
+                )
         with _quiet_stdout():
             self._build_static(layout)
         self._pool: dict[tuple, list[int]] = {}
@@ -109,8 +126,6 @@ class PybulletScene:
         self._projection = camera.projection_matrix(near_m, far_m, offset_px=offset)
 
     def _load_egl(self) -> int:
-        import pkgutil
-
         p = _pb()
         loader = pkgutil.get_loader("eglRenderer")
         if loader is None:
@@ -138,9 +153,6 @@ class PybulletScene:
     def _build_static(self, layout: WorldLayout) -> None:
         # Meshes go through OBJ files: the EGL plugin cannot convert meshes given as vertex
         # lists ("issue extracting mesh from COLLADA/STL file"), both renderers load files.
-        import shutil
-        import tempfile
-
         p = _pb()
         self.static_bodies = []
         folder = tempfile.mkdtemp(prefix="tlsim-world-")
@@ -153,8 +165,9 @@ class PybulletScene:
                 with open(path, "w") as fh:
                     fh.write("".join(f"v {x:.3f} {y:.3f} {z:.3f}\n" for x, y, z in verts))
                     fh.write("".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in tris))
-                vs = p.createVisualShape(p.GEOM_MESH, fileName=path, rgbaColor=[*MATERIALS[material], 1.0],
-                                         physicsClientId=self.client)
+                vs = p.createVisualShape(
+                    p.GEOM_MESH, fileName=path, rgbaColor=[*MATERIALS[material], 1.0], physicsClientId=self.client
+                )
                 if vs < 0:
                     raise TlsimError(f"pybullet could not load the {material} mesh", "report this as a bug")
                 body = p.createMultiBody(baseVisualShapeIndex=vs, physicsClientId=self.client)
@@ -174,28 +187,42 @@ class PybulletScene:
         dark = [0.05, 0.05, 0.05, 1.0]
         L, W, H = length, width, height
         if kind == "truck":
-            parts = [((0.5 * L - 1.25, 0, 1.55), (1.15, 0.5 * W, 1.35), [0.55, 0.12, 0.10, 1.0]),
-                     ((0.5 * L - 1.25, 0, 2.35), (1.2, 0.5 * W - 0.05, 0.45), glass),
-                     ((-1.3, 0, 0.9 + 0.5 * (H - 0.9)), (0.5 * L - 1.3, 0.5 * W, 0.5 * (H - 0.9)), color),
-                     ((0, 0, 0.45), (0.5 * L - 0.2, 0.5 * W - 0.1, 0.4), dark)]
+            parts = [
+                ((0.5 * L - 1.25, 0, 1.55), (1.15, 0.5 * W, 1.35), [0.55, 0.12, 0.10, 1.0]),
+                ((0.5 * L - 1.25, 0, 2.35), (1.2, 0.5 * W - 0.05, 0.45), glass),
+                ((-1.3, 0, 0.9 + 0.5 * (H - 0.9)), (0.5 * L - 1.3, 0.5 * W, 0.5 * (H - 0.9)), color),
+                ((0, 0, 0.45), (0.5 * L - 0.2, 0.5 * W - 0.1, 0.4), dark),
+            ]
         elif kind == "bus":
-            parts = [((0, 0, 0.35 + 0.5 * (H - 0.35)), (0.5 * L, 0.5 * W, 0.5 * (H - 0.35)), color),
-                     ((0, 0, 0.62 * H), (0.5 * L - 0.3, 0.5 * W + 0.01, 0.17 * H), glass),
-                     ((0, 0, 0.2), (0.5 * L - 0.4, 0.5 * W - 0.1, 0.2), dark)]
+            parts = [
+                ((0, 0, 0.35 + 0.5 * (H - 0.35)), (0.5 * L, 0.5 * W, 0.5 * (H - 0.35)), color),
+                ((0, 0, 0.62 * H), (0.5 * L - 0.3, 0.5 * W + 0.01, 0.17 * H), glass),
+                ((0, 0, 0.2), (0.5 * L - 0.4, 0.5 * W - 0.1, 0.2), dark),
+            ]
         else:  # car, van and anything else
             low = 0.55 if kind == "van" else 0.5
-            parts = [((0, 0, 0.2 + 0.5 * low * H), (0.5 * L, 0.5 * W, 0.5 * low * H), color),
-                     ((-0.05 * L, 0, 0.2 + low * H + 0.5 * (1 - low) * H - 0.1),
-                      ((0.5 if kind == "van" else 0.3) * L, 0.5 * W - 0.08, 0.5 * (1 - low) * H - 0.1), glass),
-                     ((0, 0, 0.15), (0.5 * L - 0.3, 0.5 * W - 0.05, 0.15), dark)]
+            parts = [
+                ((0, 0, 0.2 + 0.5 * low * H), (0.5 * L, 0.5 * W, 0.5 * low * H), color),
+                (
+                    (-0.05 * L, 0, 0.2 + low * H + 0.5 * (1 - low) * H - 0.1),
+                    ((0.5 if kind == "van" else 0.3) * L, 0.5 * W - 0.08, 0.5 * (1 - low) * H - 0.1),
+                    glass,
+                ),
+                ((0, 0, 0.15), (0.5 * L - 0.3, 0.5 * W - 0.05, 0.15), dark),
+            ]
         vs = p.createVisualShapeArray(
-            shapeTypes=[p.GEOM_BOX] * len(parts), halfExtents=[list(pt[1]) for pt in parts],
-            visualFramePositions=[list(pt[0]) for pt in parts], rgbaColors=[pt[2] for pt in parts],
-            physicsClientId=self.client)
+            shapeTypes=[p.GEOM_BOX] * len(parts),
+            halfExtents=[list(pt[1]) for pt in parts],
+            visualFramePositions=[list(pt[0]) for pt in parts],
+            rgbaColors=[pt[2] for pt in parts],
+            physicsClientId=self.client,
+        )
         self._shapes[key] = vs
         return vs
 
-    def sync_vehicles(self, vehicles: Iterable, around_xy: Optional[tuple[float, float]] = None, radius_m: float = 300.0) -> int:
+    def sync_vehicles(
+        self, vehicles: Iterable, around_xy: Optional[tuple[float, float]] = None, radius_m: float = 300.0
+    ) -> int:
         """Place a body for every vehicle (within ``radius_m`` of ``around_xy``); hide the rest. Returns the count."""
         p = _pb()
         wanted = {}
@@ -209,8 +236,19 @@ class PybulletScene:
                 self._pool[self._body_key[body]].append(body)
                 p.resetBasePositionAndOrientation(body, [0, 0, HIDDEN_Z], [0, 0, 0, 1], physicsClientId=self.client)
         for vid, v in wanted.items():
-            kind = v.type_id if v.type_id in ("car", "van", "truck", "bus") else (
-                "truck" if v.vclass == "truck" else "bus" if v.vclass in ("bus", "coach") else "van" if v.vclass == "delivery" else "car")
+            kind = (
+                v.type_id
+                if v.type_id in ("car", "van", "truck", "bus")
+                else (
+                    "truck"
+                    if v.vclass == "truck"
+                    else "bus"
+                    if v.vclass in ("bus", "coach")
+                    else "van"
+                    if v.vclass == "delivery"
+                    else "car"
+                )
+            )
             paint = zlib.crc32(vid.encode()) % len(PAINT)
             key = (kind, round(v.length_m, 2), round(v.width_m, 2), round(v.height_m, 2), paint)
             body = self._assigned.get(vid)
@@ -220,7 +258,9 @@ class PybulletScene:
                     body = free.pop()
                 else:
                     shape = self._vehicle_shape(kind, v.length_m, v.width_m, v.height_m, paint)
-                    body = p.createMultiBody(baseVisualShapeIndex=shape, basePosition=[0, 0, HIDDEN_Z], physicsClientId=self.client)
+                    body = p.createMultiBody(
+                        baseVisualShapeIndex=shape, basePosition=[0, 0, HIDDEN_Z], physicsClientId=self.client
+                    )
                     # The GL renderer's default specular makes white hot spots on flat boxes.
                     p.changeVisualShape(body, -1, specularColor=[0.05, 0.05, 0.05], physicsClientId=self.client)
                     self._body_key[body] = key
@@ -241,10 +281,20 @@ class PybulletScene:
             with _quiet_stdout():
                 p.getCameraImage(8, 8, renderer=renderer, physicsClientId=self.client)
             self._warm = True
-        out = p.getCameraImage(w, h, viewMatrix=cam.view_matrix(pose), projectionMatrix=self._projection,
-                               renderer=renderer, flags=p.ER_NO_SEGMENTATION_MASK, shadow=0,
-                               lightDirection=[0.4, -0.3, 1.0], lightAmbientCoeff=0.55, lightDiffuseCoeff=0.5,
-                               lightSpecularCoeff=0.02, physicsClientId=self.client)
+        out = p.getCameraImage(
+            w,
+            h,
+            viewMatrix=cam.view_matrix(pose),
+            projectionMatrix=self._projection,
+            renderer=renderer,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            shadow=0,
+            lightDirection=[0.4, -0.3, 1.0],
+            lightAmbientCoeff=0.55,
+            lightDiffuseCoeff=0.5,
+            lightSpecularCoeff=0.02,
+            physicsClientId=self.client,
+        )
         rgb = np.asarray(out[2], dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
         zbuf = np.asarray(out[3], dtype=np.float32).reshape(h, w)
         n, f = self.near_m, self.far_m

@@ -256,9 +256,7 @@ class Camera:
         mount: placement on the vehicle.
     """
 
-    def __init__(
-        self, intrinsics: CameraIntrinsics | None = None, mount: CameraMount | None = None
-    ) -> None:
+    def __init__(self, intrinsics: CameraIntrinsics | None = None, mount: CameraMount | None = None) -> None:
         self.intrinsics = intrinsics if intrinsics is not None else CameraIntrinsics()
         self.mount = mount if mount is not None else CameraMount()
 
@@ -294,9 +292,7 @@ class Camera:
 
     # -- projection ------------------------------------------------------------------------
 
-    def project(
-        self, points_world: np.ndarray, pose: Pose
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def project(self, points_world: np.ndarray, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Project world points into the image.
 
         Returns:
@@ -320,9 +316,7 @@ class Camera:
         uv = _as_points(uv, "uv", width=2)
         depth = np.broadcast_to(np.asarray(depth_m, dtype=np.float64), (len(uv),))
         k = self.intrinsics
-        p_c = np.stack(
-            [(uv[:, 0] - k.cx) / k.fx * depth, (uv[:, 1] - k.cy) / k.fy * depth, depth], axis=1
-        )
+        p_c = np.stack([(uv[:, 0] - k.cx) / k.fx * depth, (uv[:, 1] - k.cy) / k.fy * depth, depth], axis=1)
         return self.camera_to_world(p_c, pose)
 
     def in_image(self, uv: np.ndarray) -> np.ndarray:
@@ -330,16 +324,9 @@ class Camera:
         uv = _as_points(uv, "uv", width=2)
         k = self.intrinsics
         with np.errstate(invalid="ignore"):
-            return (
-                (uv[:, 0] >= 0.0)
-                & (uv[:, 0] < k.width_px)
-                & (uv[:, 1] >= 0.0)
-                & (uv[:, 1] < k.height_px)
-            )
+            return (uv[:, 0] >= 0.0) & (uv[:, 0] < k.width_px) & (uv[:, 1] >= 0.0) & (uv[:, 1] < k.height_px)
 
-    def project_box(
-        self, corners_world: np.ndarray, pose: Pose, near_m: float = 0.05
-    ) -> BoxProjection:
+    def project_box(self, corners_world: np.ndarray, pose: Pose, near_m: float = 0.05) -> BoxProjection:
         """Axis-aligned image boxes of 3-D boxes given by their corners.
 
         A box that crosses the ``z_c = near_m`` plane is clipped there first: every corner pair

@@ -7,13 +7,12 @@ driver (it stops for red by the true state), so clips contain approaches, stops 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterator, Literal, Optional
-
-import numpy as np
 
 from tlsim.ego.driver import OracleRouteDriver
 from tlsim.ego.path import RoutePath
+from tlsim.errors import TrafficError
 from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.render.camera import Camera, Pose
 from tlsim.render.renderer import Frame, Renderer
@@ -66,19 +65,25 @@ def ego_camera_pose(x_front_m: float, y_front_m: float, yaw_rad: float, length_m
     return Pose(x_front_m - half * math.cos(yaw_rad), y_front_m - half * math.sin(yaw_rad), 0.0, yaw_rad)
 
 
-def render_clip(scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str = "auto",
-                camera: Optional[Camera] = None, max_wait_s: float = 30.0) -> Iterator[ClipFrame]:
+def render_clip(
+    scene: Scene,
+    hdmap: HDMap,
+    spec: ClipSpec,
+    renderer: str = "auto",
+    camera: Optional[Camera] = None,
+    max_wait_s: float = 30.0,
+) -> Iterator[ClipFrame]:
     """Yield ``spec.frames`` frames of the ego approaching its next signal.
 
     Raises:
         TrafficError: the ego could not depart, or SUMO failed.
     """
-    from dataclasses import replace
-
     scene = replace(scene, spec=replace(scene.spec, traffic=replace(scene.spec.traffic, scale=spec.traffic_scale)))
     cfg = SessionConfig(seed=spec.seed)
-    with TrafficSession(scene, cfg, ego=spec.ego) as session, \
-            Renderer(hdmap, spec.conditions, spec.occluders, seed=spec.seed, renderer=renderer, camera=camera) as rend:
+    with (
+        TrafficSession(scene, cfg, ego=spec.ego) as session,
+        Renderer(hdmap, spec.conditions, spec.occluders, seed=spec.seed, renderer=renderer, camera=camera) as rend,
+    ):
         path = RoutePath(hdmap, hdmap.route_lane_path(spec.ego.start_lane, session.ego_route))
         driver = OracleRouteDriver(session, path)
         dt = session.step_length_s
@@ -87,9 +92,9 @@ def render_clip(scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str = "aut
         while not session.ego_present():
             session.step()
             if session.time_s > deadline:
-                from tlsim.errors import TrafficError
-
-                raise TrafficError(f"the ego did not depart within {max_wait_s:.0f} s", "choose another start lane or time")
+                raise TrafficError(
+                    f"the ego did not depart within {max_wait_s:.0f} s", "choose another start lane or time"
+                )
         if forced:
             for tls in session.tls_ids():
                 session.set_signal_state(tls, forced * len(session.tls_state_string(tls)))
@@ -113,5 +118,6 @@ def render_clip(scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str = "aut
             rend.sync(session.vehicles(), around_xy=(ego.x_m, ego.y_m))
             frame = rend.capture(pose, session.time_s, session.all_tls_states(), ego.speed_mps, relevant)
             produced += 1
-            yield ClipFrame(frame, ego.speed_mps, (ego.x_m, ego.y_m), ego.yaw_rad,
-                            None if stop is None else stop.distance_m)
+            yield ClipFrame(
+                frame, ego.speed_mps, (ego.x_m, ego.y_m), ego.yaw_rad, None if stop is None else stop.distance_m
+            )

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tlsim.render.isp import ExposureSchedule
+from tlsim.render.exposure import ExposureSchedule
 from tlsim.scenes.schema import Conditions
 
 #: Weather -> (light factor, haze visibility [m], sky tint blend to grey).
@@ -54,7 +54,9 @@ class RealisedConditions:
     jpeg_quality: int | None
 
 
-def sun_position(time_of_day_h: float, azimuth_deg: float | None = None, elevation_deg: float | None = None) -> tuple[float, float]:
+def sun_position(
+    time_of_day_h: float, azimuth_deg: float | None = None, elevation_deg: float | None = None
+) -> tuple[float, float]:
     """Sun ``(azimuth [deg] clockwise from north, elevation [deg])``.
 
     Unless given, a simple equinox model: rises in the east at 6 h, due south at 12 h at 55 deg,
@@ -71,7 +73,7 @@ def light_level(sun_elevation_deg: float) -> float:
         return min(1.0, 0.55 + 0.45 * math.sin(math.radians(sun_elevation_deg)) / math.sin(math.radians(55.0)))
     if sun_elevation_deg >= -6.0:  # civil twilight: 0.6 -> 0.003
         frac = (sun_elevation_deg + 6.0) / 16.0
-        return 0.003 * (200.0 ** frac)
+        return 0.003 * (200.0**frac)
     return 0.003
 
 
@@ -91,13 +93,30 @@ def realise(conditions: Conditions) -> RealisedConditions:
     # Auto exposure compensates part of the light loss, as real cameras do (night stays dark).
     ev_auto = float(np.clip(-math.log2(max(illum, 1e-4)) * 0.4, 0.0, 7.0))
     e = conditions.exposure
-    schedule = ExposureSchedule(mode=e.mode, ev_mean=e.ev_mean + ev_auto, ev_std=e.ev_std, tau_s=e.tau_s,
-                                ev_start=e.ev_mean + ev_auto, ev_end=e.ev_end + ev_auto, ramp_duration_s=e.ramp_s,
-                                gain_db=e.gain_db)
+    schedule = ExposureSchedule(
+        mode=e.mode,
+        ev_mean=e.ev_mean + ev_auto,
+        ev_std=e.ev_std,
+        tau_s=e.tau_s,
+        ev_start=e.ev_mean + ev_auto,
+        ev_end=e.ev_end + ev_auto,
+        ramp_duration_s=e.ramp_s,
+        gain_db=e.gain_db,
+    )
     fl = conditions.led_flicker
     return RealisedConditions(
-        illumination=illum, night=illum < 0.05, sun_dir_world=sun_dir, sun_elevation_rad=el_r,
-        sky_horizon=sky_h.astype(np.float32), sky_zenith=sky_z.astype(np.float32), haze_m=haze,
-        ev_auto=ev_auto, exposure=schedule, flicker=fl.enabled, pwm_hz=fl.pwm_hz, duty=fl.duty,
-        lamp_radiance=1.6, jpeg_quality=conditions.jpeg_quality,
+        illumination=illum,
+        night=illum < 0.05,
+        sun_dir_world=sun_dir,
+        sun_elevation_rad=el_r,
+        sky_horizon=sky_h.astype(np.float32),
+        sky_zenith=sky_z.astype(np.float32),
+        haze_m=haze,
+        ev_auto=ev_auto,
+        exposure=schedule,
+        flicker=fl.enabled,
+        pwm_hz=fl.pwm_hz,
+        duty=fl.duty,
+        lamp_radiance=1.6,
+        jpeg_quality=conditions.jpeg_quality,
     )

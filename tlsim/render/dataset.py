@@ -13,11 +13,12 @@ Layout (DTLD-like labels, one JSON per clip)::
     OUT/clips/<id>/labels.json
 
 Clips are written to a temp folder and renamed when complete, so an interrupted run resumes
-where it stopped; the same seed gives the same dataset.
+where it stopped; the same seed gives the same dataset. What each clip varies, and how it is
+drawn from the seed, is :mod:`tlsim.render.plans`.
 
 Extra training data (``--mix near-rare --train-only``): clips drawn with more near approaches
 and more dark and blinking signals (the rarest near-light states), every clip in the train
-split, for ``python -m tlsim.perception.train --extra-data``. The evaluation splits stay those of
+split, for ``python -m tlsim.vitlr.train --extra-data``. The evaluation splits stay those of
 the main dataset. ``OUT/dataset.json`` records seed, mix and split mode; a resumed run with other
 values is refused.
 """
@@ -26,188 +27,79 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
+import multiprocessing as mp
 import os
 import re
 import shutil
+import subprocess
 import sys
 import time
-import zlib
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Optional
 
+import cv2
 import numpy as np
 
+from tlsim import sumo_home
 from tlsim.errors import TlsimError
+from tlsim.fsutil import atomic_write_bytes, atomic_write_text
+from tlsim.hdmap.map import HDMap
+from tlsim.hdmap.routes import auto_ego_route
+from tlsim.render.clips import ClipFrame, ClipSpec, render_clip
+from tlsim.render.plans import GRIDS, MIXES, ClipPlan, check_mix, plan_clip, plan_conditions, plan_occluders
+from tlsim.scenes import Scene, load_scene
+from tlsim.scenes.schema import EgoRoute
 
-SCENE_WEIGHTS = (("cross4", 0.35), ("tjunction", 0.2), ("corridor", 0.25), ("grid", 0.2))
-GRIDS = (  # netgenerate variants: (grid number, length [m], lanes); 150 m arms attached at the fringe
-    (3, 220.0, 2),
-    (4, 180.0, 1),
-    (3, 260.0, 3),
-)
 DISTANCE_BINS = ((0, 20), (20, 50), (50, 100), (100, 1e9))
-
-
-@dataclass(frozen=True)
-class ClipPlan:
-    """What one clip varies (kept in its labels as provenance)."""
-
-    clip_id: str
-    seed: int
-    scene: str
-    approach_m: float
-    warmup_s: float
-    depart_speed_mps: float
-    skip_frames: int
-    time_of_day_h: float
-    weather: str
-    exposure_mode: str
-    ev_mean: float
-    ev_std: float
-    glare: bool
-    flicker: bool
-    pwm_hz: float
-    duty: float
-    jpeg_quality: Optional[int]
-    extra_occluders: int
-    traffic_scale: float
-    signal_mode: str
-
-
-def clip_seed(seed: int, index: int, attempt: int = 0) -> int:
-    return zlib.crc32(f"{seed}:{index}:{attempt}".encode()) & 0x7FFFFFFF
-
-
-#: Plan distributions: ``default`` (the main dataset) and ``near-rare`` (extra training data).
-MIXES = ("default", "near-rare")
-
-
-def _check_mix(mix: str) -> None:
-    if mix not in MIXES:
-        raise TlsimError(f"dataset mix {mix!r} is unknown", f"use one of {', '.join(MIXES)}")
-
-
-def plan_clip(seed: int, index: int, attempt: int = 0, mix: str = "default") -> ClipPlan:
-    """Draw clip ``index``'s variation from the dataset ``seed``.
-
-    ``mix="near-rare"`` redraws, from a stream of its own (so the rest of the plan is the
-    default one), the start distance (12-45 m for 75 % of the clips, else 45-80 m: the ego
-    passes 20 m within the clip) and the signal mode (normal 40 %, off 30 %, blink 30 %).
-    """
-    _check_mix(mix)
-    plan = _default_plan(seed, index, attempt)
-    if mix == "near-rare":
-        rng = np.random.default_rng([plan.seed, 1])
-        approach = float(rng.uniform(12, 45) if rng.random() < 0.75 else rng.uniform(45, 80))
-        mode = str(rng.choice(["normal", "off", "blink"], p=[0.4, 0.3, 0.3]))
-        plan = replace(plan, approach_m=approach, signal_mode=mode)
-    return plan
-
-
-def _default_plan(seed: int, index: int, attempt: int) -> ClipPlan:
-    cs = clip_seed(seed, index, attempt)
-    rng = np.random.default_rng(cs)
-    names, weights = zip(*SCENE_WEIGHTS)
-    scene = str(rng.choice(names, p=np.array(weights) / sum(weights)))
-    if scene == "grid":
-        scene = f"grid{int(rng.integers(len(GRIDS)))}"
-    u = rng.random()
-    if u < 0.62:
-        tod = float(rng.uniform(8.0, 16.5))
-    elif u < 0.8:
-        tod = float(rng.choice([rng.uniform(5.6, 7.0), rng.uniform(17.3, 18.6)]))
-    else:
-        tod = float(rng.choice([rng.uniform(19.5, 24.0), rng.uniform(0.0, 5.0)]))
-    weather = str(rng.choice(["clear", "overcast", "rain"], p=[0.7, 0.2, 0.1]))
-    mode = str(rng.choice(["random_walk", "constant", "ramp"], p=[0.6, 0.25, 0.15]))
-    ev_mean = float(rng.normal(0.0, 0.5))
-    e = rng.random()
-    if e < 0.12:
-        ev_mean = float(rng.uniform(1.5, 3.0))  # overexposed
-    elif e < 0.2:
-        ev_mean = float(rng.uniform(-3.0, -1.5))  # underexposed, short exposure
-    flicker = bool(rng.random() < 0.45)
-    day = 7.0 <= tod <= 17.0
-    return ClipPlan(
-        clip_id=f"c{index:05d}", seed=cs, scene=scene,
-        approach_m=float(rng.choice([rng.uniform(12, 45), rng.uniform(45, 110), rng.uniform(100, 170)], p=[0.35, 0.4, 0.25])),
-        warmup_s=float(rng.uniform(10.0, 130.0)), depart_speed_mps=float(rng.uniform(3.0, 13.5)),
-        skip_frames=int(rng.integers(0, 45)), time_of_day_h=tod, weather=weather, exposure_mode=mode,
-        ev_mean=ev_mean, ev_std=float(rng.uniform(0.15, 0.8)), glare=bool(day and rng.random() < 0.15),
-        flicker=flicker, pwm_hz=float(rng.uniform(80.0, 200.0)), duty=float(rng.uniform(0.25, 0.6)),
-        jpeg_quality=int(rng.integers(60, 96)) if rng.random() < 0.5 else None,
-        extra_occluders=int(rng.choice([0, 0, 1, 2, 3])), traffic_scale=float(rng.uniform(0.5, 1.6)),
-        signal_mode=str(rng.choice(["normal", "off", "blink"], p=[0.86, 0.07, 0.07])),
-    )
 
 
 def grid_net(index: int, folder: Path) -> Path:
     """Build (once) netgenerate grid variant ``index`` under ``folder``."""
-    import subprocess
-
-    from tlsim import sumo_home
-    from tlsim.fsutil import atomic_write_bytes
-
     number, length, lanes = GRIDS[index]
     out = folder / f"grid{index}.net.xml"
     if out.is_file():
         return out
     folder.mkdir(parents=True, exist_ok=True)
     tmp = folder / f".grid{index}.{os.getpid()}.net.xml"
-    subprocess.run([str(sumo_home.binary("netgenerate")), "--grid", "--grid.number", str(number), "--grid.length", str(length),
-                    "--default.lanenumber", str(lanes), "--default.speed", "13.89", "--default-junction-type", "traffic_light",
-                    "--grid.attach-length", "150", "--tls.yellow.time", "3", "--no-turnarounds", "true",
-                    "--output-file", str(tmp)],
-                   check=True, capture_output=True, env=sumo_home.environment())
+    subprocess.run(
+        [
+            str(sumo_home.binary("netgenerate")),
+            "--grid",
+            "--grid.number",
+            str(number),
+            "--grid.length",
+            str(length),
+            "--default.lanenumber",
+            str(lanes),
+            "--default.speed",
+            "13.89",
+            "--default-junction-type",
+            "traffic_light",
+            "--grid.attach-length",
+            "150",
+            "--tls.yellow.time",
+            "3",
+            "--no-turnarounds",
+            "true",
+            "--output-file",
+            str(tmp),
+        ],
+        check=True,
+        capture_output=True,
+        env=sumo_home.environment(),
+    )
     atomic_write_bytes(out, tmp.read_bytes())
     tmp.unlink()
     return out
 
 
-def _conditions(plan: ClipPlan, heading_rad: float):
-    from tlsim.scenes.schema import Conditions, ExposureSpec, FlickerSpec, SunSpec
-
-    sun = SunSpec()
-    if plan.glare:
-        rng = np.random.default_rng(plan.seed + 1)
-        sun = SunSpec(azimuth_deg=(90.0 - math.degrees(heading_rad) + rng.uniform(-12, 12)) % 360.0,
-                      elevation_deg=float(rng.uniform(2.0, 12.0)))
-    exposure = ExposureSpec(mode=plan.exposure_mode, ev_mean=plan.ev_mean, ev_std=plan.ev_std, tau_s=2.0,
-                            ev_end=plan.ev_mean + 1.5, ramp_s=2.0)
-    return Conditions(time_of_day_h=plan.time_of_day_h, exposure=exposure, sun=sun, weather=plan.weather,
-                      led_flicker=FlickerSpec(enabled=plan.flicker, pwm_hz=plan.pwm_hz, duty=plan.duty),
-                      jpeg_quality=plan.jpeg_quality)
-
-
-def _extra_occluders(plan: ClipPlan, hdmap, ego):
-    from tlsim.scenes.schema import Occluder
-
-    rng = np.random.default_rng(plan.seed + 2)
-    out = []
-    lanes = [ego.start_lane]
-    for _ in range(plan.extra_occluders):
-        lane = hdmap.lanes[lanes[0]]
-        kind = str(rng.choice(["tree", "parked_truck", "sign"], p=[0.5, 0.3, 0.2]))
-        lateral = {"tree": -rng.uniform(3.3, 4.5), "parked_truck": -3.0, "sign": -2.8}[kind] - 0.5 * (lane.width_m - 3.2)
-        kerb = hdmap.lanes_of_edge(lane.edge_id)[0]
-        out.append(Occluder(kind=kind, lane=kerb, pos_m=float(rng.uniform(0.3, 0.95) * hdmap.lanes[kerb].length_m),
-                            lateral_m=float(lateral)))
-    return tuple(out)
-
-
 def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str = "auto", mix: str = "default") -> dict:
-    """Render clip ``index`` into ``out_dir/clips/<id>`` (atomically); returns a status record."""
-    import cv2
+    """Render clip ``index`` into ``out_dir/clips/<id>`` (atomically); returns a status record.
 
-    from tlsim.errors import TlsimError
-    from tlsim.fsutil import atomic_write_text
-    from tlsim.hdmap.map import HDMap
-    from tlsim.hdmap.routes import auto_ego_route
-    from tlsim.render.clips import ClipSpec, render_clip
-    from tlsim.scenes import load_scene
-
+    A plan whose scene gives no ego route, whose rendering fails or whose route ends within
+    ``frames`` frames is redrawn as the next attempt, up to six.
+    """
     out = Path(out_dir)
     clip_id = f"c{index:05d}"
     final = out / "clips" / clip_id
@@ -217,35 +109,16 @@ def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str =
     for attempt in range(6):
         plan = plan_clip(seed, index, attempt, mix)
         try:
-            if plan.scene.startswith("grid"):
-                scene = load_scene(grid_net(int(plan.scene[4:]), out / "_nets"))
-            else:
-                scene = load_scene(plan.scene)
-            hdmap = HDMap.from_scene(scene)
-            ego = auto_ego_route(hdmap, plan.seed, approach_m=plan.approach_m, depart_s=plan.warmup_s)
+            scene, hdmap, ego = _scene_and_route(plan, out / "_nets")
         except TlsimError as err:
             last_error = str(err)
             continue
-        ego = replace(ego, depart_speed_mps=min(ego.depart_speed_mps, plan.depart_speed_mps))
-        heading = hdmap.lanes[ego.start_lane].heading_at_end()
-        spec = ClipSpec(seed=plan.seed, ego=ego, conditions=_conditions(plan, heading),
-                        occluders=tuple(scene.spec.occluders) + _extra_occluders(plan, hdmap, ego), frames=frames,
-                        skip_frames=plan.skip_frames, signal_mode=plan.signal_mode, traffic_scale=plan.traffic_scale)
+        spec = _clip_spec(plan, scene, hdmap, ego, frames)
         tmp = out / "clips" / f".{clip_id}.tmp{os.getpid()}"
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
-        records = []
         try:
-            for k, cf in enumerate(render_clip(scene, hdmap, spec, renderer=renderer)):
-                name = f"frame_{k:06d}.jpg"
-                cv2.imwrite(str(tmp / name), cv2.cvtColor(cf.frame.image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95])
-                e = cf.frame.exposure
-                records.append({"index": k, "file": name, "t_s": round(cf.frame.t_s, 3), "ev": round(e.ev_target, 3),
-                                "gain_db": round(e.gain_db, 2), "exposure_s": round(e.exposure_s, 6),
-                                "ego": {"x_m": round(cf.ego_xy[0], 3), "y_m": round(cf.ego_xy[1], 3),
-                                        "yaw_rad": round(cf.ego_yaw_rad, 5), "speed_mps": round(cf.ego_speed_mps, 3)},
-                                "stop_distance_m": None if cf.stop_distance_m is None else round(cf.stop_distance_m, 2),
-                                "lights": [l.to_json() for l in cf.frame.lights]})
+            records = _write_frames(tmp, scene, hdmap, spec, renderer)
         except TlsimError as err:
             last_error = str(err)
             shutil.rmtree(tmp, ignore_errors=True)
@@ -254,23 +127,102 @@ def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str =
             last_error = f"route ended after {len(records)} frames"
             shutil.rmtree(tmp, ignore_errors=True)
             continue
-        night = plan.time_of_day_h < 5.5 or plan.time_of_day_h > 19.2
-        labels = {
-            "clip_id": clip_id, "scene": plan.scene, "seed": plan.seed, "fps": 15.0, "width": 640, "height": 384,
-            "conditions": {"time_of_day_h": round(plan.time_of_day_h, 2), "night": night,
-                           "dusk": (not night) and not (7.0 <= plan.time_of_day_h <= 17.0),
-                           "exposure_mode": plan.exposure_mode, "ev_mean": round(plan.ev_mean, 2),
-                           "flicker": plan.flicker, "glare": plan.glare, "overexposed": plan.ev_mean >= 1.5,
-                           "underexposed": plan.ev_mean <= -1.5, "weather": plan.weather,
-                           "signal_mode": plan.signal_mode, "jpeg_quality": plan.jpeg_quality},
-            "plan": asdict(plan), "attempt": attempt, "ego_route": {"start_lane": ego.start_lane, "end_edge": ego.end_edge},
-            "frames": records,
-        }
+        labels = _clip_labels(clip_id, plan, attempt, spec.ego, records)
         atomic_write_text(tmp / "labels.json", json.dumps(labels, separators=(",", ":")))
         shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)
         return {"clip": clip_id, "status": "written", "attempt": attempt}
     return {"clip": clip_id, "status": "failed", "error": last_error}
+
+
+def _scene_and_route(plan: ClipPlan, nets: Path) -> tuple[Scene, HDMap, EgoRoute]:
+    """The plan's scene (a grid variant built under ``nets`` once), its map and an ego route.
+
+    Raises:
+        TlsimError: the scene does not load or has no route of the plan's approach length.
+    """
+    scene = load_scene(grid_net(int(plan.scene[4:]), nets)) if plan.scene.startswith("grid") else load_scene(plan.scene)
+    hdmap = HDMap.from_scene(scene)
+    ego = auto_ego_route(hdmap, plan.seed, approach_m=plan.approach_m, depart_s=plan.warmup_s)
+    return scene, hdmap, ego
+
+
+def _clip_spec(plan: ClipPlan, scene: Scene, hdmap: HDMap, ego: EgoRoute, frames: int) -> ClipSpec:
+    """What :func:`render_clip` renders for the plan; the plan's departure speed [m/s] only ever lowers the route's."""
+    ego = replace(ego, depart_speed_mps=min(ego.depart_speed_mps, plan.depart_speed_mps))
+    heading = hdmap.lanes[ego.start_lane].heading_at_end()
+    return ClipSpec(
+        seed=plan.seed,
+        ego=ego,
+        conditions=plan_conditions(plan, heading),
+        occluders=tuple(scene.spec.occluders) + plan_occluders(plan, hdmap, ego),
+        frames=frames,
+        skip_frames=plan.skip_frames,
+        signal_mode=plan.signal_mode,
+        traffic_scale=plan.traffic_scale,
+    )
+
+
+def _write_frames(folder: Path, scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str) -> list[dict]:
+    """Render the clip's frames as JPEGs into ``folder``; returns each frame's label record."""
+    records = []
+    for k, cf in enumerate(render_clip(scene, hdmap, spec, renderer=renderer)):
+        name = f"frame_{k:06d}.jpg"
+        cv2.imwrite(str(folder / name), cv2.cvtColor(cf.frame.image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95])
+        records.append(_frame_record(k, name, cf))
+    return records
+
+
+def _frame_record(k: int, name: str, cf: ClipFrame) -> dict:
+    """One frame's labels: time [s], exposure (EV, gain [dB], time [s]), ego pose [m, rad, m/s], lights."""
+    e = cf.frame.exposure
+    return {
+        "index": k,
+        "file": name,
+        "t_s": round(cf.frame.t_s, 3),
+        "ev": round(e.ev_target, 3),
+        "gain_db": round(e.gain_db, 2),
+        "exposure_s": round(e.exposure_s, 6),
+        "ego": {
+            "x_m": round(cf.ego_xy[0], 3),
+            "y_m": round(cf.ego_xy[1], 3),
+            "yaw_rad": round(cf.ego_yaw_rad, 5),
+            "speed_mps": round(cf.ego_speed_mps, 3),
+        },
+        "stop_distance_m": None if cf.stop_distance_m is None else round(cf.stop_distance_m, 2),
+        "lights": [l.to_json() for l in cf.frame.lights],
+    }
+
+
+def _clip_labels(clip_id: str, plan: ClipPlan, attempt: int, ego: EgoRoute, records: list[dict]) -> dict:
+    """The clip's ``labels.json``: camera, the conditions Table I counts, the plan as provenance, the frames."""
+    night = plan.time_of_day_h < 5.5 or plan.time_of_day_h > 19.2
+    return {
+        "clip_id": clip_id,
+        "scene": plan.scene,
+        "seed": plan.seed,
+        "fps": 15.0,
+        "width": 640,
+        "height": 384,
+        "conditions": {
+            "time_of_day_h": round(plan.time_of_day_h, 2),
+            "night": night,
+            "dusk": (not night) and not (7.0 <= plan.time_of_day_h <= 17.0),
+            "exposure_mode": plan.exposure_mode,
+            "ev_mean": round(plan.ev_mean, 2),
+            "flicker": plan.flicker,
+            "glare": plan.glare,
+            "overexposed": plan.ev_mean >= 1.5,
+            "underexposed": plan.ev_mean <= -1.5,
+            "weather": plan.weather,
+            "signal_mode": plan.signal_mode,
+            "jpeg_quality": plan.jpeg_quality,
+        },
+        "plan": asdict(plan),
+        "attempt": attempt,
+        "ego_route": {"start_lane": ego.start_lane, "end_edge": ego.end_edge},
+        "frames": records,
+    }
 
 
 def _worker(args):
@@ -279,16 +231,16 @@ def _worker(args):
 
 def write_splits(out: Path, clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
     """70/10/20 train/val/test by clip (seeded), or every clip in train when ``train_only``."""
-    from tlsim.fsutil import atomic_write_text
-
     rng = np.random.default_rng(seed)
     ids = sorted(clip_ids)
     order = rng.permutation(len(ids))
     n = len(ids)
     n_train, n_val = (n, 0) if train_only else (int(round(0.7 * n)), int(round(0.1 * n)))
-    splits = {"train": sorted(ids[i] for i in order[:n_train]),
-              "val": sorted(ids[i] for i in order[n_train:n_train + n_val]),
-              "test": sorted(ids[i] for i in order[n_train + n_val:])}
+    splits = {
+        "train": sorted(ids[i] for i in order[:n_train]),
+        "val": sorted(ids[i] for i in order[n_train : n_train + n_val]),
+        "test": sorted(ids[i] for i in order[n_train + n_val :]),
+    }
     atomic_write_text(out / "splits.json", json.dumps(splits, indent=0))
     return splits
 
@@ -301,11 +253,26 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
     """Table I statistics per split: clips, frames, lights and states; per distance bin and condition."""
     stats = {}
     for split, ids in splits.items():
-        s = {"clips": len(ids), "frames": 0, "lights": 0, "states": {"red": 0, "yellow": 0, "green": 0, "off": 0},
-             "distance": {f"{a}-{b if b < 1e8 else 'inf'}": 0 for a, b in DISTANCE_BINS},
-             "conditions": {"day": 0, "dusk": 0, "night": 0, "glare": 0, "overexposed": 0, "underexposed": 0,
-                            "flicker": 0, "rain": 0, "signal_off": 0, "signal_blink": 0},
-             "flags": {**{flag: 0 for flag in _LIGHT_FLAGS}, "state_unseen": 0}}
+        s = {
+            "clips": len(ids),
+            "frames": 0,
+            "lights": 0,
+            "states": {"red": 0, "yellow": 0, "green": 0, "off": 0},
+            "distance": {f"{a}-{b if b < 1e8 else 'inf'}": 0 for a, b in DISTANCE_BINS},
+            "conditions": {
+                "day": 0,
+                "dusk": 0,
+                "night": 0,
+                "glare": 0,
+                "overexposed": 0,
+                "underexposed": 0,
+                "flicker": 0,
+                "rain": 0,
+                "signal_off": 0,
+                "signal_blink": 0,
+            },
+            "flags": {**{flag: 0 for flag in _LIGHT_FLAGS}, "state_unseen": 0},
+        }
         for cid in ids:
             labels = json.loads((out / "clips" / cid / "labels.json").read_text())
             c = labels["conditions"]
@@ -344,26 +311,51 @@ def card_generation(card_text: str) -> Optional[tuple[str, float]]:
 
 
 def write_card(out: Path, stats: dict, command: str, seconds: float, failed: list) -> None:
-    from tlsim.fsutil import atomic_write_text
-
-    lines = ["# Synthetic traffic-light video dataset (STLD)", "",
-             _GENERATED.format(command=command, minutes=seconds / 60), "",
-             "Lights count instances with visibility >= 0.2 (the training target threshold).", "",
-             "## Table I: clips, frames, lights and states per split", "",
-             "| split | clips | frames | lights | red | yellow | green | off |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "# Synthetic traffic-light video dataset (STLD)",
+        "",
+        _GENERATED.format(command=command, minutes=seconds / 60),
+        "",
+        "Lights count instances with visibility >= 0.2 (the training target threshold).",
+        "",
+        "## Table I: clips, frames, lights and states per split",
+        "",
+        "| split | clips | frames | lights | red | yellow | green | off |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for split, s in stats.items():
         st = s["states"]
-        lines.append(f"| {split} | {s['clips']} | {s['frames']} | {s['lights']} | {st['red']} | {st['yellow']} | {st['green']} | {st['off']} |")
+        lines.append(
+            f"| {split} | {s['clips']} | {s['frames']} | {s['lights']} | {st['red']} | {st['yellow']} | {st['green']} | {st['off']} |"
+        )
     bins = list(next(iter(stats.values()))["distance"])
-    lines += ["", "## Lights per distance bin [m]", "", "| split | " + " | ".join(bins) + " |", "|" + " --- |" * (len(bins) + 1)]
+    lines += [
+        "",
+        "## Lights per distance bin [m]",
+        "",
+        "| split | " + " | ".join(bins) + " |",
+        "|" + " --- |" * (len(bins) + 1),
+    ]
     for split, s in stats.items():
         lines.append(f"| {split} | " + " | ".join(str(s["distance"][b]) for b in bins) + " |")
     conds = list(next(iter(stats.values()))["conditions"])
-    lines += ["", "## Clips per condition", "", "| split | " + " | ".join(conds) + " |", "|" + " --- |" * (len(conds) + 1)]
+    lines += [
+        "",
+        "## Clips per condition",
+        "",
+        "| split | " + " | ".join(conds) + " |",
+        "|" + " --- |" * (len(conds) + 1),
+    ]
     for split, s in stats.items():
         lines.append(f"| {split} | " + " | ".join(str(s["conditions"][c]) for c in conds) + " |")
     flags = list(next(iter(stats.values()))["flags"])
-    lines += ["", "## Light instances per flag", "", "| split | " + " | ".join(flags) + " |", "|" + " --- |" * (len(flags) + 1)]
+    lines += [
+        "",
+        "## Light instances per flag",
+        "",
+        "| split | " + " | ".join(flags) + " |",
+        "|" + " --- |" * (len(flags) + 1),
+    ]
     for split, s in stats.items():
         lines.append(f"| {split} | " + " | ".join(str(s["flags"][f]) for f in flags) + " |")
     if failed:
@@ -376,32 +368,45 @@ def check_identity(out: Path, identity: dict) -> None:
     """Refuse to resume into ``out`` when its ``dataset.json`` (seed, mix, split mode, frames per
     clip) differs from ``identity``; write it when absent. A folder of clips without the file
     (written before it existed) counts as the default mix and splits."""
-    from tlsim.fsutil import atomic_write_text
-
     path = out / "dataset.json"
     if path.is_file():
         try:
             old = json.loads(path.read_text())
         except (OSError, ValueError) as err:
-            raise TlsimError(f"{path} is unreadable ({err})", "delete it if the folder holds this dataset, or use another --out")
+            raise TlsimError(
+                f"{path} is unreadable ({err})", "delete it if the folder holds this dataset, or use another --out"
+            ) from None
     elif any((out / "clips").glob("c*")):
-        old = {"seed": identity["seed"], "frames_per_clip": identity["frames_per_clip"], "mix": "default", "train_only": False}
+        old = {
+            "seed": identity["seed"],
+            "frames_per_clip": identity["frames_per_clip"],
+            "mix": "default",
+            "train_only": False,
+        }
     else:
         old = identity
     changed = [k for k in identity if old.get(k) != identity[k]]
     if changed:
         k = changed[0]
-        raise TlsimError(f"{out} holds a dataset with {k.replace('_', '-')} {old.get(k)!r}, not {identity[k]!r}",
-                         "pass the same flags to resume it, or another --out")
+        raise TlsimError(
+            f"{out} holds a dataset with {k.replace('_', '-')} {old.get(k)!r}, not {identity[k]!r}",
+            "pass the same flags to resume it, or another --out",
+        )
     atomic_write_text(path, json.dumps(identity, indent=1) + "\n")
 
 
-def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, renderer: str = "auto",
-             mix: str = "default", train_only: bool = False) -> dict:
+def generate(
+    out: str,
+    clips: int,
+    frames: int,
+    seed: int,
+    workers: int = 2,
+    renderer: str = "auto",
+    mix: str = "default",
+    train_only: bool = False,
+) -> dict:
     """Render (or resume) the dataset; returns the statistics."""
-    import multiprocessing as mp
-
-    _check_mix(mix)
+    check_mix(mix)
     out_path = Path(out)
     (out_path / "clips").mkdir(parents=True, exist_ok=True)
     check_identity(out_path, {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)})
@@ -409,17 +414,17 @@ def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, ren
     jobs = [(str(out_path), seed, i, frames, renderer, mix) for i in range(clips)]
     results = []
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # lazy: an optional progress bar, wanted only by a dataset run
     except ImportError:  # pragma: no cover
         tqdm = None
     if workers > 1:
         ctx = mp.get_context("spawn")  # libsumo and pybullet want fresh processes
         with ctx.Pool(workers, maxtasksperchild=20) as pool:
             it = pool.imap_unordered(_worker, jobs)
-            for r in (tqdm(it, total=clips, desc="clips", file=sys.stderr) if tqdm else it):
+            for r in tqdm(it, total=clips, desc="clips", file=sys.stderr) if tqdm else it:
                 results.append(r)
     else:
-        for job in (tqdm(jobs, desc="clips", file=sys.stderr) if tqdm else jobs):
+        for job in tqdm(jobs, desc="clips", file=sys.stderr) if tqdm else jobs:
             results.append(_worker(job))
     failed = sorted(r["clip"] for r in results if r["status"] == "failed")
     done = sorted(r["clip"] for r in results if r["status"] != "failed")
@@ -432,24 +437,40 @@ def generate(out: str, clips: int, frames: int, seed: int, workers: int = 2, ren
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tlsim.render.dataset", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m tlsim.render.dataset", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--out", default="data/stld")
     parser.add_argument("--clips", type=int, default=800)
     parser.add_argument("--frames-per-clip", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=max(1, min(2, os.cpu_count() or 1)))
     parser.add_argument("--renderer", choices=["auto", "egl", "tiny"], default="auto")
-    parser.add_argument("--mix", choices=MIXES, default="default",
-                        help="plan distribution: default, or near-rare (more near approaches, dark and blinking signals)")
-    parser.add_argument("--train-only", action="store_true",
-                        help="put every clip in the train split (extra training data for train --extra-data)")
+    parser.add_argument(
+        "--mix",
+        choices=MIXES,
+        default="default",
+        help="plan distribution: default, or near-rare (more near approaches, dark and blinking signals)",
+    )
+    parser.add_argument(
+        "--train-only",
+        action="store_true",
+        help="put every clip in the train split (extra training data for train --extra-data)",
+    )
     args = parser.parse_args(argv)
     try:
         if args.clips < 1 or args.frames_per_clip < 1:
             raise TlsimError("--clips and --frames-per-clip must be >= 1", "pass positive counts")
-        stats = generate(args.out, args.clips, args.frames_per_clip, args.seed, args.workers, args.renderer,
-                         args.mix, args.train_only)
+        stats = generate(
+            args.out,
+            args.clips,
+            args.frames_per_clip,
+            args.seed,
+            args.workers,
+            args.renderer,
+            args.mix,
+            args.train_only,
+        )
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -19,16 +19,22 @@ from tlsim.render.lamps import STATE_LAMPS, lit_lamps
 from tlsim.signals import SignalState
 
 #: tlsim state -> the NTLD 4-state training label.
-STATE4 = {SignalState.RED: "red", SignalState.RED_YELLOW: "red", SignalState.YELLOW: "yellow",
-          SignalState.GREEN: "green", SignalState.OFF: "off", SignalState.UNKNOWN: "off"}
+STATE4 = {
+    SignalState.RED: "red",
+    SignalState.RED_YELLOW: "red",
+    SignalState.YELLOW: "yellow",
+    SignalState.GREEN: "green",
+    SignalState.OFF: "off",
+    SignalState.UNKNOWN: "off",
+}
 
 #: Flag thresholds.
-OCCLUDED_BELOW = 0.8       # visibility below this -> occluded
-SMALL_BELOW_PX = 6.0       # box width below this -> small
-BLURRED_ABOVE_PX = 1.5     # motion-blur streak at the head above this -> blurred
+OCCLUDED_BELOW = 0.8  # visibility below this -> occluded
+SMALL_BELOW_PX = 6.0  # box width below this -> small
+BLURRED_ABOVE_PX = 1.5  # motion-blur streak at the head above this -> blurred
 FLICKER_DARK_BELOW = 1e-6  # a lit lamp whose PWM was off for the whole exposure -> flickered dark
 MAX_RANGE_M = 200.0
-FACING_MIN_COS = 0.5        # heads seen more than 60 deg off their axis are not labelled
+FACING_MIN_COS = 0.5  # heads seen more than 60 deg off their axis are not labelled
 
 
 @dataclass(frozen=True)
@@ -54,8 +60,22 @@ class HeadTruth:
     state_seen: bool = True
 
     def to_json(self) -> dict:
-        d = {k: getattr(self, k) for k in ("head_id", "state", "state6", "occluded", "truncated", "blurred",
-                                            "small", "flickered_dark", "relevant", "arrow", "state_seen")}
+        d = {
+            k: getattr(self, k)
+            for k in (
+                "head_id",
+                "state",
+                "state6",
+                "occluded",
+                "truncated",
+                "blurred",
+                "small",
+                "flickered_dark",
+                "relevant",
+                "arrow",
+                "state_seen",
+            )
+        }
         d["lamps_in_view"] = [bool(v) for v in self.lamps_in_view]
         d["box"] = [round(float(v), 2) for v in self.box]
         d["visibility"] = round(float(self.visibility), 3)
@@ -68,9 +88,9 @@ class HeadView:
     """Geometry of a head in this frame, computed once and shared by emission and ground truth."""
 
     head_id: str
-    box: np.ndarray            # (4,) clipped to the image
-    silhouette: np.ndarray     # (K, 2) convex hull of the projected housing [px]
-    depth_m: float             # optical depth of the head centre [m]
+    box: np.ndarray  # (4,) clipped to the image
+    silhouette: np.ndarray  # (K, 2) convex hull of the projected housing [px]
+    depth_m: float  # optical depth of the head centre [m]
     distance_m: float
     truncated: bool
     center_uv: np.ndarray = field(default_factory=lambda: np.zeros(2))
@@ -80,7 +100,6 @@ def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
     """Heads whose front faces the camera, lie within range and project into the image."""
     cam_pos = camera.camera_position_world(pose)
     out = []
-    w, h = camera.intrinsics.width_px, camera.intrinsics.height_px
     for head in heads:
         pos = np.array(head.position)
         to_cam = cam_pos - pos
@@ -99,8 +118,9 @@ def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
             continue
         hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
         c_uv, c_depth, _ = camera.project(pos[None], pose)
-        out.append(HeadView(head.id, proj.boxes_px[0], hull, float(c_depth[0]), dist,
-                            not bool(proj.fully_in_view[0]), c_uv[0]))
+        out.append(
+            HeadView(head.id, proj.boxes_px[0], hull, float(c_depth[0]), dist, not bool(proj.fully_in_view[0]), c_uv[0])
+        )
     return out
 
 

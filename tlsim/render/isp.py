@@ -13,21 +13,6 @@ motion blur (during the exposure) -> sensor noise -> tone map (gamma, clip) -> J
 
 All randomness comes from the ``numpy.random.Generator`` passed in: the same seed gives the same
 frames.
-
-LED flicker
------------
-A PWM-driven LED at ``f`` Hz with duty cycle ``D`` is on during ``[k/f, (k + D)/f)``. An exposure
-``[t0, t0 + t_e]`` integrates the on-time inside it. With the cumulative on-time in periods
-``F(x) = floor(x) D + min(x - floor(x), D)`` and ``x0 = t0 f``, the on-fraction of the frame is::
-
-    on_fraction = (F(x0 + t_e f) - F(x0)) / (t_e f)        (its mean over phase is D)
-
-The frame misses every on interval exactly when the window lies inside one off interval, i.e.
-``x0 mod 1`` in ``[D, 1 - t_e f]``. For a uniformly random phase the dark-frame rate is therefore::
-
-    P(dark) = max(0, 1 - D - t_e f)
-
-so with ``t_e >= 1/f`` (or ``t_e >= (1 - D)/f``) the lamp always images lit.
 """
 
 from __future__ import annotations
@@ -41,180 +26,15 @@ import numpy as np
 from tlsim.errors import ConfigError
 from tlsim.render.camera import CameraIntrinsics
 
-EXPOSURE_MODES = ("constant", "random_walk", "ramp")
-
-#: One stop in dB of gain: 20 log10(2).
-_DB_PER_STOP = 20.0 * math.log10(2.0)
-
-
-# -- exposure schedule -----------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ExposureSample:
-    """The exposure of one frame.
-
-    Attributes:
-        t_s: frame time [s].
-        ev_target: brightness the auto-exposure wants, in stops relative to nominal [EV].
-        ev: the part realised by exposure time, ``log2(exposure_s / base_exposure_s)`` [EV].
-        gain_db: analog gain [dB]; realises what exposure time could not (night, tunnels).
-        exposure_s: exposure time [s].
-    """
-
-    t_s: float
-    ev_target: float
-    ev: float
-    gain_db: float
-    exposure_s: float
-
-
-@dataclass(frozen=True)
-class ExposureSchedule:
-    """How the camera's exposure varies over an episode.
-
-    Modes:
-        ``constant``: ``ev_mean`` throughout.
-        ``random_walk``: Ornstein-Uhlenbeck around ``ev_mean`` with stationary std ``ev_std``
-            [EV] and time constant ``tau_s`` [s] (auto-exposure hunting, clouds).
-        ``ramp``: linear from ``ev_start`` to ``ev_end`` over ``ramp_duration_s`` [s] beginning at
-            ``ramp_start_s`` [s] (tunnel exit, turning into the sun).
-
-    The target EV is split the way an auto-exposure does: exposure time
-    ``base_exposure_s * 2**ev_target`` clipped to ``[min_exposure_s, max_exposure_s]``, and the
-    rest, when exposure time is at its maximum, as gain on top of ``gain_db`` (up to
-    ``max_gain_db``). The image brightness factor is ``2**ev * 10**(gain_db / 20)``.
-    """
-
-    mode: str = "constant"
-    ev_mean: float = 0.0
-    ev_std: float = 0.5
-    tau_s: float = 2.0
-    ev_start: float = 0.0
-    ev_end: float = 0.0
-    ramp_start_s: float = 0.0
-    ramp_duration_s: float = 1.0
-    base_exposure_s: float = 2e-3
-    min_exposure_s: float = 1.0 / 8000.0
-    max_exposure_s: float = 1.0 / 30.0
-    gain_db: float = 0.0
-    max_gain_db: float = 36.0
-
-    def __post_init__(self) -> None:
-        if self.mode not in EXPOSURE_MODES:
-            raise ConfigError(
-                f"exposure mode {self.mode!r} is unknown",
-                f"use one of {', '.join(EXPOSURE_MODES)}",
-            )
-        if self.ev_std < 0 or self.tau_s <= 0 or self.ramp_duration_s <= 0:
-            raise ConfigError(
-                f"exposure schedule needs ev_std >= 0, tau_s > 0, ramp_duration_s > 0 "
-                f"(got {self.ev_std}, {self.tau_s}, {self.ramp_duration_s})",
-                "fix those values in the exposure config",
-            )
-        if not 0 < self.min_exposure_s <= self.base_exposure_s <= self.max_exposure_s:
-            raise ConfigError(
-                f"exposure times need 0 < min_exposure_s <= base_exposure_s <= max_exposure_s "
-                f"(got {self.min_exposure_s}, {self.base_exposure_s}, {self.max_exposure_s})",
-                "fix the exposure times [s] in the exposure config",
-            )
-        if not 0 <= self.gain_db <= self.max_gain_db:
-            raise ConfigError(
-                f"exposure gains need 0 <= gain_db <= max_gain_db "
-                f"(got {self.gain_db}, {self.max_gain_db})",
-                "fix the gains [dB] in the exposure config",
-            )
-
-    def ev_at(self, t_s: float) -> float:
-        """Deterministic target EV at time ``t_s`` [s] (the mean for ``random_walk``)."""
-        if self.mode == "ramp":
-            frac = min(max((t_s - self.ramp_start_s) / self.ramp_duration_s, 0.0), 1.0)
-            return self.ev_start + frac * (self.ev_end - self.ev_start)
-        return self.ev_mean
-
-    def start(self, rng: np.random.Generator, t_s: float = 0.0) -> ExposureSample:
-        """First frame; ``random_walk`` draws from its stationary distribution."""
-        ev = self.ev_at(t_s)
-        if self.mode == "random_walk":
-            ev += self.ev_std * float(rng.standard_normal())
-        return self._realise(t_s, ev)
-
-    def step(self, prev: ExposureSample, dt_s: float, rng: np.random.Generator) -> ExposureSample:
-        """The frame ``dt_s`` [s] after ``prev``.
-
-        ``random_walk`` uses the exact OU transition, so the statistics do not depend on the
-        frame rate: ``x' = mu + (x - mu) a + std sqrt(1 - a^2) n``, ``a = exp(-dt / tau)``.
-        """
-        if dt_s < 0:
-            raise ConfigError(f"exposure step dt_s={dt_s} is negative", "step forward in time")
-        t_s = prev.t_s + dt_s
-        if self.mode != "random_walk":
-            return self._realise(t_s, self.ev_at(t_s))
-        a = math.exp(-dt_s / self.tau_s)
-        noise = self.ev_std * math.sqrt(1.0 - a * a) * float(rng.standard_normal())
-        return self._realise(t_s, self.ev_mean + (prev.ev_target - self.ev_mean) * a + noise)
-
-    def _realise(self, t_s: float, ev_target: float) -> ExposureSample:
-        exposure_s = min(
-            max(self.base_exposure_s * 2.0**ev_target, self.min_exposure_s), self.max_exposure_s
-        )
-        ev = math.log2(exposure_s / self.base_exposure_s)
-        gain_db = min(self.gain_db + max(ev_target - ev, 0.0) * _DB_PER_STOP, self.max_gain_db)
-        return ExposureSample(t_s, ev_target, ev, gain_db, exposure_s)
-
-
-# -- LED flicker -----------------------------------------------------------------------------
-
-
-def _check_led(exposure_s: float, pwm_hz: float, duty: float) -> None:
-    if not (np.all(np.asarray(exposure_s) > 0) and pwm_hz > 0 and 0 < duty <= 1):
-        raise ConfigError(
-            f"LED flicker needs exposure_s > 0, pwm_hz > 0, 0 < duty <= 1 "
-            f"(got {exposure_s}, {pwm_hz}, {duty})",
-            "pass an exposure time [s], a PWM frequency [Hz] and a duty cycle in (0, 1]",
-        )
-
-
-def _on_periods(x: np.ndarray, duty: float) -> np.ndarray:
-    """Cumulative on-time from 0 to ``x`` periods, in periods."""
-    whole = np.floor(x)
-    return whole * duty + np.minimum(x - whole, duty)
-
-
-def led_on_fraction(exposure_s, phase, pwm_hz: float = 90.0, duty: float = 0.5) -> np.ndarray:
-    """Exact fraction of the exposure window during which the LED is on, in [0, 1].
-
-    Args:
-        exposure_s: exposure time(s) [s].
-        phase: window start as a fraction of the PWM period after an on-edge (any real; mod 1).
-        pwm_hz: PWM frequency [Hz].
-        duty: on fraction of each period.
-
-    A renderer whose lamp radiance is the time-averaged (perceived) one should draw the lamp at
-    ``radiance * on_fraction / duty`` in that frame.
-    """
-    _check_led(exposure_s, pwm_hz, duty)
-    x0 = np.asarray(phase, dtype=np.float64)
-    width = np.asarray(exposure_s, dtype=np.float64) * pwm_hz
-    return (_on_periods(x0 + width, duty) - _on_periods(x0, duty)) / width
-
-
-def led_lit_in_frame(exposure_s, phase, pwm_hz: float = 90.0, duty: float = 0.5) -> np.ndarray:
-    """Whether the exposure window overlaps any on interval (bool, same shape as ``phase``)."""
-    return led_on_fraction(exposure_s, phase, pwm_hz, duty) > 0.0
-
-
-def led_dark_frame_probability(exposure_s, pwm_hz: float = 90.0, duty: float = 0.5):
-    """Chance that a lit LED images dark, for a uniformly random phase:
-    ``max(0, 1 - duty - exposure_s * pwm_hz)``."""
-    _check_led(exposure_s, pwm_hz, duty)
-    return np.maximum(0.0, 1.0 - duty - np.asarray(exposure_s, dtype=np.float64) * pwm_hz)
-
-
-def led_visible_fraction(exposure_s, pwm_hz: float = 90.0, duty: float = 0.5):
-    """Fraction of frames in which a lit LED images lit: ``1 - led_dark_frame_probability``."""
-    return 1.0 - led_dark_frame_probability(exposure_s, pwm_hz, duty)
-
+# Re-exported: the exposure schedule and the LED flicker model are part of the camera model that
+# callers reach as ``isp.X``.
+from tlsim.render.exposure import EXPOSURE_MODES, ExposureSample, ExposureSchedule  # noqa: F401
+from tlsim.render.flicker import (  # noqa: F401
+    led_dark_frame_probability,
+    led_lit_in_frame,
+    led_on_fraction,
+    led_visible_fraction,
+)
 
 # -- image stages ----------------------------------------------------------------------------
 
@@ -304,9 +124,7 @@ def bloom(
         if colors.ndim == 3:
             colors = colors[v0:v1, u0:u1]
         scattered = excess * (colors / np.maximum(colors.max(axis=-1, keepdims=True), 1e-12))
-    halo = 0.7 * cv2.GaussianBlur(scattered, (0, 0), radius_px) + 0.3 * _wide_blur(
-        scattered, 3.0 * radius_px
-    )
+    halo = 0.7 * cv2.GaussianBlur(scattered, (0, 0), radius_px) + 0.3 * _wide_blur(scattered, 3.0 * radius_px)
     out = img.copy()
     out[v0:v1, u0:u1] += spill * excess + strength * halo
     return out
@@ -349,7 +167,7 @@ def sun_in_view(
     k = intrinsics
     half_diag = math.atan(math.hypot(k.cx, k.cy) / k.fx)
     off_axis = math.acos(min(d[2], 1.0))
-    strength = math.exp(-(max(off_axis - half_diag, 0.0) / falloff_rad) ** 2)
+    strength = math.exp(-((max(off_axis - half_diag, 0.0) / falloff_rad) ** 2))
     if strength < 1e-3:
         return None, 0.0
     return (k.fx * d[0] / d[2] + k.cx, k.fy * d[1] / d[2] + k.cy), strength
@@ -449,7 +267,10 @@ def motion_blur(
         # inverse map: dst(x) = src(f + (x - f) / s); the -0.5 moves to pixel-centre indexing
         m = np.array([[1 / s, 0, (fu - 0.5) * (1 - 1 / s)], [0, 1 / s, (fv - 0.5) * (1 - 1 / s)]])
         acc += cv2.warpAffine(
-            img, m, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+            img,
+            m,
+            (w, h),
+            flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
             borderMode=cv2.BORDER_REPLICATE,
         )
     return acc / n
@@ -519,8 +340,7 @@ def jpeg(img_uint8: np.ndarray, quality: int = 90) -> np.ndarray:
             "tone-map to uint8 first (isp.tonemap)",
         )
     # OpenCV codecs expect BGR; converting keeps the chroma subsampling on the right channels
-    ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img_uint8, cv2.COLOR_RGB2BGR),
-                           [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+    ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img_uint8, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
     if not ok:
         raise ConfigError(f"JPEG encoding failed at quality {quality}", "use a quality in 1..100")
     return cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
@@ -564,21 +384,29 @@ class IspParams:
     jpeg_quality: int | None = 90
 
     def __post_init__(self) -> None:
-        positive = ("gamma", "highlight_clip", "bloom_threshold", "bloom_radius_px",
-                    "motion_blur_depth_m")
-        non_negative = ("bloom_strength", "bloom_spill", "glare_strength", "flare_strength",
-                        "shot_noise_dn", "read_noise_dn", "blur_sigma_px")
+        positive = ("gamma", "highlight_clip", "bloom_threshold", "bloom_radius_px", "motion_blur_depth_m")
+        non_negative = (
+            "bloom_strength",
+            "bloom_spill",
+            "glare_strength",
+            "flare_strength",
+            "shot_noise_dn",
+            "read_noise_dn",
+            "blur_sigma_px",
+        )
         for name in positive:
             if not getattr(self, name) > 0:
-                raise ConfigError(f"IspParams.{name}={getattr(self, name)} must be > 0",
-                                  f"set {name} to a positive value")
+                raise ConfigError(
+                    f"IspParams.{name}={getattr(self, name)} must be > 0", f"set {name} to a positive value"
+                )
         for name in non_negative:
             if not getattr(self, name) >= 0:
-                raise ConfigError(f"IspParams.{name}={getattr(self, name)} must be >= 0",
-                                  f"set {name} to zero or more")
+                raise ConfigError(f"IspParams.{name}={getattr(self, name)} must be >= 0", f"set {name} to zero or more")
         if self.jpeg_quality is not None and not 1 <= self.jpeg_quality <= 100:
-            raise ConfigError(f"IspParams.jpeg_quality={self.jpeg_quality} is outside 1..100",
-                              "use 1..100, or None to skip compression")
+            raise ConfigError(
+                f"IspParams.jpeg_quality={self.jpeg_quality} is outside 1..100",
+                "use 1..100, or None to skip compression",
+            )
 
 
 class Isp:
@@ -615,7 +443,7 @@ class Isp:
             rng: the only source of randomness (sensor noise).
             lamp_mask: (H, W) bool of lit lamp pixels (restricts bloom to lamps); None = any.
             lamp_colors: halo hue, (3,) or (H, W, 3); None = from the image.
-            ev, gain_db: exposure [EV] and analog gain [dB], e.g. from :class:`ExposureSample`.
+            ev, gain_db: exposure [EV] and analog gain [dB], e.g. from :class:`~tlsim.render.exposure.ExposureSample`.
             exposure_s: exposure time [s] (motion-blur length).
             ego_speed_mps: forward ego speed [m/s].
             sun_uv, sun_strength: from :func:`sun_in_view`; None / 0 = no sun.
@@ -627,17 +455,21 @@ class Isp:
         img = _check_image(linear_rgb)
         if lamp_mask is not None:
             _check_mask(lamp_mask, img.shape[:2])
-        img = sun_glare(img, sun_uv, sun_strength, glare_strength=p.glare_strength,
-                        flare_strength=p.flare_strength)
+        img = sun_glare(img, sun_uv, sun_strength, glare_strength=p.glare_strength, flare_strength=p.flare_strength)
         img = apply_exposure(img, ev, gain_db)
         if p.bloom_strength > 0:
-            img = bloom(img, lamp_mask, lamp_colors, threshold=p.bloom_threshold,
-                        strength=p.bloom_strength, radius_px=p.bloom_radius_px,
-                        spill=p.bloom_spill)
+            img = bloom(
+                img,
+                lamp_mask,
+                lamp_colors,
+                threshold=p.bloom_threshold,
+                strength=p.bloom_strength,
+                radius_px=p.bloom_radius_px,
+                spill=p.bloom_spill,
+            )
         if p.blur_sigma_px > 0:
             img = cv2.GaussianBlur(img, (0, 0), p.blur_sigma_px)
         img = motion_blur(img, ego_speed_mps, exposure_s, depth_m=p.motion_blur_depth_m)
-        img = sensor_noise(img, gain_db, rng, shot_noise_dn=p.shot_noise_dn,
-                           read_noise_dn=p.read_noise_dn)
+        img = sensor_noise(img, gain_db, rng, shot_noise_dn=p.shot_noise_dn, read_noise_dn=p.read_noise_dn)
         out = tonemap(img, p.gamma, p.highlight_clip)
         return out if p.jpeg_quality is None else jpeg(out, p.jpeg_quality)

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from tlsim.render.isp import led_on_fraction
+from tlsim.render.flicker import led_on_fraction
 from tlsim.signals import SignalState
 
 #: Linear RGB of the lit red, yellow and green lamps (LED green is bluish).
@@ -51,7 +51,9 @@ def flicker_fraction(exposure_s: float, t_s: float, phase: float, pwm_hz: float,
 def arrow_polygon(kind: str, radius_m: float) -> np.ndarray:
     """A turn arrow in the lamp plane, ``(N, 2)`` in (side [m], up [m]); side > 0 is the viewer's left."""
     r = radius_m
-    pts = np.array([[-0.75, 0.12], [0.05, 0.12], [0.05, 0.42], [0.75, 0.0], [0.05, -0.42], [0.05, -0.12], [-0.75, -0.12]])
+    pts = np.array(
+        [[-0.75, 0.12], [0.05, 0.12], [0.05, 0.42], [0.75, 0.0], [0.05, -0.42], [0.05, -0.12], [-0.75, -0.12]]
+    )
     if kind == "left":
         pts[:, 0] *= 1.0
     else:

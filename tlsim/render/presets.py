@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from tlsim.config import from_dict, load_yaml
 from tlsim.errors import TlsimError
 from tlsim.scenes.schema import Conditions, ExposureSpec, FlickerSpec, SunSpec
 
@@ -23,24 +24,34 @@ def apply_preset(name: str, base: Conditions, heading_rad: float = 0.0) -> Condi
         return replace(base, time_of_day_h=22.5, exposure=calm, led_flicker=steady)
     if name == "glare":
         az = (90.0 - math.degrees(heading_rad)) % 360.0
-        return replace(base, time_of_day_h=18.0, sun=SunSpec(azimuth_deg=az, elevation_deg=4.0), exposure=calm, led_flicker=steady)
+        return replace(
+            base, time_of_day_h=18.0, sun=SunSpec(azimuth_deg=az, elevation_deg=4.0), exposure=calm, led_flicker=steady
+        )
     if name == "overexposed":
-        return replace(base, time_of_day_h=13.0, exposure=ExposureSpec(mode="constant", ev_mean=2.5), led_flicker=steady)
+        return replace(
+            base, time_of_day_h=13.0, exposure=ExposureSpec(mode="constant", ev_mean=2.5), led_flicker=steady
+        )
     if name == "underexposed":
-        return replace(base, time_of_day_h=13.0, exposure=ExposureSpec(mode="constant", ev_mean=-2.5), led_flicker=steady)
+        return replace(
+            base, time_of_day_h=13.0, exposure=ExposureSpec(mode="constant", ev_mean=-2.5), led_flicker=steady
+        )
     if name == "flicker":
-        return replace(base, time_of_day_h=12.0, exposure=ExposureSpec(mode="constant", ev_mean=-2.0),
-                       led_flicker=FlickerSpec(enabled=True, pwm_hz=100.0, duty=0.35))
+        return replace(
+            base,
+            time_of_day_h=12.0,
+            exposure=ExposureSpec(mode="constant", ev_mean=-2.0),
+            led_flicker=FlickerSpec(enabled=True, pwm_hz=100.0, duty=0.35),
+        )
     if name in ("rain", "overcast"):
         return replace(base, weather=name)
-    raise TlsimError(f"unknown conditions preset '{name}'", f"use one of: {', '.join(PRESETS)}, or a YAML file of conditions")
+    raise TlsimError(
+        f"unknown conditions preset '{name}'", f"use one of: {', '.join(PRESETS)}, or a YAML file of conditions"
+    )
 
 
 def load_conditions(spec: str, base: Conditions, heading_rad: float = 0.0) -> Conditions:
     """A preset name, or a YAML file holding a ``conditions`` mapping (the ``scene.yaml`` schema)."""
     if spec.endswith((".yaml", ".yml")):
-        from tlsim.config import from_dict, load_yaml
-
         data = load_yaml(spec)
         if isinstance(data, dict) and "conditions" in data and len(data) == 1:
             data = data["conditions"]

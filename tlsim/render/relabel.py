@@ -24,6 +24,16 @@ import sys
 from pathlib import Path
 
 from tlsim.errors import TlsimError
+from tlsim.fsutil import atomic_write_text
+from tlsim.hdmap.map import HDMap
+from tlsim.render import groundtruth as gt
+from tlsim.render.camera import Camera
+from tlsim.render.clips import ego_camera_pose
+from tlsim.render.dataset import card_generation, dataset_stats, grid_net, write_card
+from tlsim.render.world import head_lamps
+from tlsim.scenes import load_scene
+from tlsim.scenes.schema import EgoDims
+from tlsim.signals import SignalState
 
 
 class RelabelError(TlsimError):
@@ -36,12 +46,10 @@ def relabel_clip(labels: dict) -> None:
     Only ``blink`` clips change: every head of such a clip is driven with SUMO's ``o``, so an
     ``OFF`` light there is a flash, lit or dark according to its frame time.
     """
-    from tlsim.render.groundtruth import state_labels, visible_state
-
     if labels.get("conditions", {}).get("signal_mode") != "blink":
         return
     for frame in labels["frames"]:
-        s4, s6 = state_labels(visible_state("o", float(frame["t_s"])))
+        s4, s6 = gt.state_labels(gt.visible_state("o", float(frame["t_s"])))
         for light in frame["lights"]:
             if light["state6"] in ("OFF", "YELLOW"):
                 light["state"], light["state6"] = s4, s6
@@ -55,19 +63,16 @@ def relabel_lamps(labels: dict, heads: dict, camera, ego_length_m: float) -> Non
         camera: the :class:`tlsim.render.camera.Camera` the clip was rendered with.
         ego_length_m: the ego's length [m]; labels hold its front-bumper position.
     """
-    from tlsim.render import groundtruth as gt
-    from tlsim.render.clips import ego_camera_pose
-    from tlsim.render.world import head_lamps
-    from tlsim.signals import SignalState
-
     for frame in labels["frames"]:
         ego = frame["ego"]
         pose = ego_camera_pose(float(ego["x_m"]), float(ego["y_m"]), float(ego["yaw_rad"]), ego_length_m)
         for light in frame["lights"]:
             head = heads.get(light["head_id"])
             if head is None:
-                raise RelabelError(f"clip {labels.get('clip_id')}: head {light['head_id']} is not in scene "
-                                   f"{labels.get('scene')}", "regenerate that clip with tlsim.render.dataset")
+                raise RelabelError(
+                    f"clip {labels.get('clip_id')}: head {light['head_id']} is not in scene {labels.get('scene')}",
+                    "regenerate that clip with tlsim.render.dataset",
+                )
             in_view = gt.lamps_in_view(camera, pose, [lamp.center for lamp in head_lamps(head)])
             light["lamps_in_view"] = list(in_view)
             light["state_seen"] = gt.state_seen(SignalState[light["state6"]], in_view)
@@ -81,10 +86,6 @@ class _SceneHeads:
 
     def __call__(self, scene: str) -> dict:
         if scene not in self._heads:
-            from tlsim.hdmap.map import HDMap
-            from tlsim.render.dataset import grid_net
-            from tlsim.scenes import load_scene
-
             spec = grid_net(int(scene[4:]), self.root / "_nets") if scene.startswith("grid") else scene
             self._heads[scene] = {h.id: h for h in HDMap.from_scene(load_scene(spec)).heads}
         return self._heads[scene]
@@ -92,15 +93,12 @@ class _SceneHeads:
 
 def relabel_dataset(root: str | Path) -> dict:
     """Relabel every clip of the dataset at ``root`` -> ``{"clips": n, "lights": n}`` changed."""
-    from tlsim.fsutil import atomic_write_text
-    from tlsim.render.camera import Camera
-    from tlsim.render.dataset import card_generation, dataset_stats, write_card
-    from tlsim.scenes.schema import EgoDims
-
     root = Path(root)
     splits_path = root / "splits.json"
     if not splits_path.is_file():
-        raise RelabelError(f"{root}: no splits.json", "pass --data pointing at a dataset written by tlsim.render.dataset")
+        raise RelabelError(
+            f"{root}: no splits.json", "pass --data pointing at a dataset written by tlsim.render.dataset"
+        )
     splits = json.loads(splits_path.read_text(encoding="utf-8"))
     # tlsim.render.dataset renders with the default camera and ego size.
     camera, ego_length_m, scene_heads = Camera(), EgoDims().length_m, _SceneHeads(root)
@@ -110,7 +108,9 @@ def relabel_dataset(root: str | Path) -> dict:
         try:
             labels = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as err:
-            raise RelabelError(f"{path}: cannot be read ({err})", "regenerate that clip with tlsim.render.dataset") from None
+            raise RelabelError(
+                f"{path}: cannot be read ({err})", "regenerate that clip with tlsim.render.dataset"
+            ) from None
         # Counted against a snapshot, so a light both passes change counts once.
         before = [dict(light) for frame in labels.get("frames", []) for light in frame.get("lights", [])]
         try:
@@ -118,8 +118,10 @@ def relabel_dataset(root: str | Path) -> dict:
             relabel_lamps(labels, scene_heads(str(labels["scene"])), camera, ego_length_m)
             n = sum(a != b for a, b in zip(before, (l for f in labels["frames"] for l in f["lights"])))
         except (KeyError, TypeError, ValueError) as err:
-            raise RelabelError(f"{path}: malformed labels ({type(err).__name__}: {err})",
-                               "regenerate that clip with tlsim.render.dataset") from None
+            raise RelabelError(
+                f"{path}: malformed labels ({type(err).__name__}: {err})",
+                "regenerate that clip with tlsim.render.dataset",
+            ) from None
         if n:
             atomic_write_text(path, json.dumps(labels, separators=(",", ":")))
             clips += 1
@@ -134,8 +136,9 @@ def relabel_dataset(root: str | Path) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tlsim.render.relabel", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m tlsim.render.relabel", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--data", default="data/stld", help="dataset folder (default data/stld)")
     args = parser.parse_args(argv)
     try:

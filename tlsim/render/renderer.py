@@ -15,20 +15,22 @@ One :class:`Renderer` per process (it owns a pybullet connection). Per frame:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterable, Optional, Sequence
 
 import cv2
 import numpy as np
 
 from tlsim.hdmap.map import HDMap
+from tlsim.hdmap.model import SignalHead
 from tlsim.render import groundtruth as gt
 from tlsim.render.backend import PybulletScene, RendererName
 from tlsim.render.camera import Camera, Pose
-from tlsim.render.conditions import RealisedConditions, realise
-from tlsim.render.isp import ExposureSample, Isp, IspParams, sun_in_view
+from tlsim.render.conditions import realise
+from tlsim.render.exposure import ExposureSample
+from tlsim.render.isp import Isp, IspParams, sun_in_view
 from tlsim.render.lamps import LAMP_RGB, LENS_RGB, flicker_fraction, lamp_outline, lit_lamps
-from tlsim.render.world import build_layout
+from tlsim.render.world import LampGeometry, build_layout
 from tlsim.scenes.schema import Conditions, Occluder
 
 _SUPERSAMPLE = 4
@@ -68,9 +70,17 @@ class Renderer:
         isp_params: ISP settings; JPEG quality comes from ``conditions``.
     """
 
-    def __init__(self, hdmap: HDMap, conditions: Conditions = Conditions(), occluders: Sequence[Occluder] = (), *,
-                 seed: int = 0, camera: Optional[Camera] = None, renderer: RendererName = "auto",
-                 isp_params: Optional[IspParams] = None) -> None:
+    def __init__(
+        self,
+        hdmap: HDMap,
+        conditions: Conditions = Conditions(),
+        occluders: Sequence[Occluder] = (),
+        *,
+        seed: int = 0,
+        camera: Optional[Camera] = None,
+        renderer: RendererName = "auto",
+        isp_params: Optional[IspParams] = None,
+    ) -> None:
         self.hdmap = hdmap
         self.camera = camera or Camera()
         self.conditions = realise(conditions)
@@ -79,10 +89,10 @@ class Renderer:
         self.rng = np.random.default_rng(seed + 7919)
         self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
         # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
-        self.led_hz = {h.id: self.conditions.pwm_hz * float(1.0 + 0.02 * (2 * self.rng.random() - 1)) for h in hdmap.heads}
+        self.led_hz = {
+            h.id: self.conditions.pwm_hz * float(1.0 + 0.02 * (2 * self.rng.random() - 1)) for h in hdmap.heads
+        }
         base = isp_params or IspParams()
-        from dataclasses import replace
-
         self.isp = Isp(replace(base, jpeg_quality=self.conditions.jpeg_quality))
         self._exposure: Optional[ExposureSample] = None
         self._vehicles: list = []
@@ -108,8 +118,14 @@ class Renderer:
         self.backend.sync_vehicles(self._vehicles, around_xy)
 
     # ------------------------------------------------------------------ the frame
-    def capture(self, pose: Pose, t_s: float, tls_states: dict[str, str], ego_speed_mps: float = 0.0,
-                relevant_heads: Iterable[str] = ()) -> Frame:
+    def capture(
+        self,
+        pose: Pose,
+        t_s: float,
+        tls_states: dict[str, str],
+        ego_speed_mps: float = 0.0,
+        relevant_heads: Iterable[str] = (),
+    ) -> Frame:
         """Render the frame at ``t_s`` [s] from vehicle ``pose``.
 
         Args:
@@ -117,12 +133,7 @@ class Renderer:
             ego_speed_mps: ego speed [m/s] (motion blur).
             relevant_heads: ids of the heads that govern the ego's lane (from the HD map).
         """
-        cond = self.conditions
-        if self._exposure is None:
-            self._exposure = cond.exposure.start(self.rng, t_s)
-        else:
-            self._exposure = cond.exposure.step(self._exposure, max(t_s - self._exposure.t_s, 0.0), self.rng)
-        exp = self._exposure
+        exp = self._advance_exposure(t_s)
         cap = self.backend.capture(pose)
         lin = self._base_light(cap.rgb, cap.depth_m)
         h, w = cap.depth_m.shape
@@ -131,52 +142,166 @@ class Renderer:
         cam_xy = self.camera.camera_position_world(pose)[:2]
         heads = [self.layout.heads[hd.id] for hd in self.hdmap.heads_within(cam_xy[0], cam_xy[1], gt.MAX_RANGE_M)]
         views = gt.head_views(self.camera, pose, heads)
-        dark_by_flicker: dict[str, bool] = {}
         in_view = {v.head_id for v in views}
+        dark_by_flicker = self._light_heads(
+            lin,
+            cap.depth_m,
+            pose,
+            [hd for hd in heads if hd.id in in_view],
+            tls_states,
+            t_s,
+            exp,
+            lamp_mask,
+            lamp_colors,
+        )
+        if self.conditions.illumination < 0.3:
+            self._vehicle_lights(lin, cap.depth_m, pose)
+        sun_uv, sun_strength = self._sun(pose, cap.depth_m)
+        image = self.isp.process(
+            lin,
+            rng=self.rng,
+            lamp_mask=lamp_mask,
+            lamp_colors=lamp_colors,
+            ev=exp.ev,
+            gain_db=exp.gain_db,
+            exposure_s=exp.exposure_s,
+            ego_speed_mps=ego_speed_mps,
+            sun_uv=sun_uv,
+            sun_strength=sun_strength,
+        )
+        relevant = set(relevant_heads)
+        lights = []
+        for view in views:
+            truth = self._head_truth(
+                view,
+                cap.depth_m,
+                pose,
+                self._signal_char(self.layout.heads[view.head_id], tls_states),
+                t_s,
+                ego_speed_mps,
+                exp.exposure_s,
+                flickered_dark=dark_by_flicker.get(view.head_id, False),
+                relevant=view.head_id in relevant,
+            )
+            if truth is not None:
+                lights.append(truth)
+        return Frame(image, t_s, pose, exp, lights, lamp_mask)
+
+    # ------------------------------------------------------------------ pieces
+    def _advance_exposure(self, t_s: float) -> ExposureSample:
+        """The auto-exposure state at ``t_s`` [s]: started on the first frame, stepped by the time since the last."""
+        exposure = self.conditions.exposure
+        if self._exposure is None:
+            self._exposure = exposure.start(self.rng, t_s)
+        else:
+            self._exposure = exposure.step(self._exposure, max(t_s - self._exposure.t_s, 0.0), self.rng)
+        return self._exposure
+
+    @staticmethod
+    def _signal_char(head: SignalHead, tls_states: dict[str, str]) -> str:
+        """The head's SUMO signal character; ``O`` (off) for a light SUMO does not report."""
+        return tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
+
+    def _light_heads(
+        self,
+        lin: np.ndarray,
+        depth_m: np.ndarray,
+        pose: Pose,
+        heads: Sequence[SignalHead],
+        tls_states: dict[str, str],
+        t_s: float,
+        exp: ExposureSample,
+        lamp_mask: np.ndarray,
+        lamp_colors: np.ndarray,
+    ) -> dict[str, bool]:
+        """Splat every lamp of the ``heads`` in view into linear light ``lin``: lit ones emit, dark ones show their lens.
+
+        Lit lamps also mark ``lamp_mask`` and ``lamp_colors`` for the ISP's bloom. Returns, per head
+        id, whether LED flicker left a lit lamp (almost) dark over the exposure window at ``t_s`` [s].
+        """
+        cond = self.conditions
+        dark_by_flicker: dict[str, bool] = {}
         for head in heads:
-            if head.id not in in_view:
-                continue
-            char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
-            lit = lit_lamps(char, t_s)
+            lit = lit_lamps(self._signal_char(head, tls_states), t_s)
             dark = False
             for lamp, on in zip(self.layout.lamps[head.id], lit):
                 k = lamp.color_index
                 if on:
-                    frac = flicker_fraction(exp.exposure_s, t_s, self.led_phase[head.id], self.led_hz[head.id], cond.duty) if cond.flicker else 1.0
+                    frac = (
+                        flicker_fraction(exp.exposure_s, t_s, self.led_phase[head.id], self.led_hz[head.id], cond.duty)
+                        if cond.flicker
+                        else 1.0
+                    )
                     dark = dark or frac < gt.FLICKER_DARK_BELOW
-                    self._splat_lamp(lin, cap.depth_m, pose, lamp, head.arrow, LAMP_RGB[k] * cond.lamp_radiance * frac,
-                                     lamp_mask if frac > 0.05 else None, lamp_colors, k)
+                    # a lamp almost off over the exposure would not bloom: keep it out of the mask
+                    self._splat_lamp(
+                        lin,
+                        depth_m,
+                        pose,
+                        lamp,
+                        head.arrow,
+                        LAMP_RGB[k] * cond.lamp_radiance * frac,
+                        lamp_mask if frac > 0.05 else None,
+                        lamp_colors,
+                        k,
+                    )
                 else:
-                    self._splat_lamp(lin, cap.depth_m, pose, lamp, "none", LENS_RGB[k] * max(cond.illumination, 0.05), None, None, k)
+                    self._splat_lamp(
+                        lin, depth_m, pose, lamp, "none", LENS_RGB[k] * max(cond.illumination, 0.05), None, None, k
+                    )
             dark_by_flicker[head.id] = dark
-        if cond.illumination < 0.3:
-            self._vehicle_lights(lin, cap.depth_m, pose)
-        sun_uv, sun_strength = self._sun(pose, cap.depth_m)
-        image = self.isp.process(lin, rng=self.rng, lamp_mask=lamp_mask, lamp_colors=lamp_colors, ev=exp.ev,
-                                 gain_db=exp.gain_db, exposure_s=exp.exposure_s, ego_speed_mps=ego_speed_mps,
-                                 sun_uv=sun_uv, sun_strength=sun_strength)
-        relevant = set(relevant_heads)
-        lights = []
-        for view in views:
-            head = self.layout.heads[view.head_id]
-            vis, vis_px, area = gt.visibility(view, cap.depth_m)
-            if area == 0:
-                continue
-            char = tls_states.get(head.tls_id, "O")[head.link_index] if head.tls_id in tls_states else "O"
-            state = gt.visible_state(char, t_s)
-            s4, s6 = gt.state_labels(state)
-            in_frame = gt.lamps_in_view(self.camera, pose, np.array([l.center for l in self.layout.lamps[head.id]]))
-            bw = float(view.box[2] - view.box[0])
-            blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exp.exposure_s)
-            lights.append(gt.HeadTruth(
-                head_id=head.id, box=tuple(float(v) for v in view.box), state=s4, state6=s6, visibility=vis,
-                distance_m=view.distance_m, occluded=vis < gt.OCCLUDED_BELOW, truncated=view.truncated,
-                blurred=blur > gt.BLURRED_ABOVE_PX, small=bw < gt.SMALL_BELOW_PX,
-                flickered_dark=dark_by_flicker.get(head.id, False), relevant=head.id in relevant, arrow=head.arrow,
-                visible_px=vis_px, area_px=area, lamps_in_view=in_frame, state_seen=gt.state_seen(state, in_frame)))
-        return Frame(image, t_s, pose, exp, lights, lamp_mask)
+        return dark_by_flicker
 
-    # ------------------------------------------------------------------ pieces
+    def _head_truth(
+        self,
+        view: gt.HeadView,
+        depth_m: np.ndarray,
+        pose: Pose,
+        signal_char: str,
+        t_s: float,
+        ego_speed_mps: float,
+        exposure_s: float,
+        *,
+        flickered_dark: bool,
+        relevant: bool,
+    ) -> Optional[gt.HeadTruth]:
+        """Ground truth of one head in view, or None when the depth buffer shows none of its box.
+
+        Args:
+            signal_char: the head's SUMO signal character at ``t_s`` [s].
+            ego_speed_mps: ego speed [m/s] and ``exposure_s`` the exposure time [s] (motion blur).
+            flickered_dark: LED flicker left a lit lamp of the head dark (from the lamp pass).
+            relevant: the head governs the ego's lane.
+        """
+        head = self.layout.heads[view.head_id]
+        vis, vis_px, area = gt.visibility(view, depth_m)
+        if area == 0:
+            return None
+        state = gt.visible_state(signal_char, t_s)
+        s4, s6 = gt.state_labels(state)
+        in_frame = gt.lamps_in_view(self.camera, pose, np.array([l.center for l in self.layout.lamps[head.id]]))
+        bw = float(view.box[2] - view.box[0])
+        blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exposure_s)
+        return gt.HeadTruth(
+            head_id=head.id,
+            box=tuple(float(v) for v in view.box),
+            state=s4,
+            state6=s6,
+            visibility=vis,
+            distance_m=view.distance_m,
+            occluded=vis < gt.OCCLUDED_BELOW,
+            truncated=view.truncated,
+            blurred=blur > gt.BLURRED_ABOVE_PX,
+            small=bw < gt.SMALL_BELOW_PX,
+            flickered_dark=flickered_dark,
+            relevant=relevant,
+            arrow=head.arrow,
+            visible_px=vis_px,
+            area_px=area,
+            lamps_in_view=in_frame,
+            state_seen=gt.state_seen(state, in_frame),
+        )
+
     def _base_light(self, rgb: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
         cond = self.conditions
         h, w = depth_m.shape
@@ -210,7 +335,7 @@ class Renderer:
         cv2.fillPoly(patch, [pts], 1.0, lineType=cv2.LINE_AA, shift=4)
         cover = cv2.resize(patch, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA)
         cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
-        cover = cover[cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0]
+        cover = cover[cy0 - y0 : cy1 - y0, cx0 - x0 : cx1 - x0]
         visible = depth_m[cy0:cy1, cx0:cx1] >= float(depth.min()) - 0.3
         alpha = (cover * visible)[:, :, None]
         if not alpha.any():
@@ -224,8 +349,6 @@ class Renderer:
 
     def _vehicle_lights(self, lin: np.ndarray, depth_m: np.ndarray, pose: Pose) -> None:
         """Head- and tail-lights of nearby vehicles as small emissive discs (night and dusk)."""
-        from tlsim.render.world import LampGeometry
-
         cam = self.camera.camera_position_world(pose)
         for v in self._vehicles:
             if math.hypot(v.x_m - cam[0], v.y_m - cam[1]) > 150.0:
@@ -234,12 +357,17 @@ class Renderer:
             side = np.array([-fwd[1], fwd[0], 0.0])
             front = np.array([v.x_m, v.y_m, 0.0])
             rear = front - fwd * v.length_m
-            for base, normal, rgb, z in ((front + fwd * 0.02, fwd, (1.6, 1.5, 1.2), 0.7), (rear - fwd * 0.02, -fwd, (0.9, 0.02, 0.01), 0.9)):
+            for base, normal, rgb, z in (
+                (front + fwd * 0.02, fwd, (1.6, 1.5, 1.2), 0.7),
+                (rear - fwd * 0.02, -fwd, (0.9, 0.02, 0.01), 0.9),
+            ):
                 if float(np.dot(normal, cam - base)) <= 0:
                     continue
                 for lat in (-1.0, 1.0):
                     c = base + side * lat * (0.5 * v.width_m - 0.3) + np.array([0, 0, z])
-                    self._splat_lamp(lin, depth_m, pose, LampGeometry(v.id, 0, c, normal, 0.1), "none", rgb, None, None, 0)
+                    self._splat_lamp(
+                        lin, depth_m, pose, LampGeometry(v.id, 0, c, normal, 0.1), "none", rgb, None, None, 0
+                    )
 
     def _sun(self, pose: Pose, depth_m: np.ndarray) -> tuple[Optional[tuple[float, float]], float]:
         cond = self.conditions

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tlsim.errors import SceneError
 from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.model import SignalHead
 from tlsim.render import geometry as g
@@ -75,8 +76,9 @@ class WorldLayout:
         return self.meshes.setdefault(material, g.Mesh())
 
 
-def build_layout(hdmap: HDMap, occluders: tuple[Occluder, ...] = (), seed: int = 0,
-                 buildings: bool = True, trees: bool = True) -> WorldLayout:
+def build_layout(
+    hdmap: HDMap, occluders: tuple[Occluder, ...] = (), seed: int = 0, buildings: bool = True, trees: bool = True
+) -> WorldLayout:
     """Lay out the static world of ``hdmap``.
 
     Args:
@@ -88,12 +90,23 @@ def build_layout(hdmap: HDMap, occluders: tuple[Occluder, ...] = (), seed: int =
     xmin, ymin, xmax, ymax = hdmap.bounds()
     layout.bounds = (xmin, ymin, xmax, ymax)
     margin = 300.0
-    layout.mesh("ground").add(*g.flat_polygon(np.array(
-        [[xmin - margin, ymin - margin], [xmax + margin, ymin - margin], [xmax + margin, ymax + margin], [xmin - margin, ymax + margin]]), 0.0))
+    layout.mesh("ground").add(
+        *g.flat_polygon(
+            np.array(
+                [
+                    [xmin - margin, ymin - margin],
+                    [xmax + margin, ymin - margin],
+                    [xmax + margin, ymax + margin],
+                    [xmin - margin, ymax + margin],
+                ]
+            ),
+            0.0,
+        )
+    )
     _roads(hdmap, layout)
     _signals(hdmap, layout)
     road_pts = _road_points(hdmap)
-    from scipy.spatial import cKDTree
+    from scipy.spatial import cKDTree  # lazy: scipy.spatial costs 0.5 s to import and only world building needs it
 
     tree = cKDTree(road_pts)
     junctions = np.array([j.center for j in hdmap.junctions.values()]) if hdmap.junctions else np.zeros((0, 2))
@@ -127,13 +140,13 @@ def _roads(hdmap: HDMap, layout: WorldLayout) -> None:
     for junction in hdmap.junctions.values():
         if len(junction.shape) >= 3:
             layout.mesh("junction").add(*g.flat_polygon(junction.shape, 0.015))
-    for edge_id, lanes in edges.items():
+    for lanes in edges.values():
         lanes.sort(key=lambda l: l.index)
         for lane in lanes:
             half = 0.5 * lane.width_m
             layout.mesh("asphalt").add(*g.strip(lane.shape, half, -half, 0.02))
         # Lane boundaries: dashed between lanes of one edge, solid at the outer edges.
-        for a, b in zip(lanes[:-1], lanes[1:]):
+        for a in lanes[:-1]:
             line = g.offset_polyline(a.shape, 0.5 * a.width_m)
             for piece in g.dashes(line, 3.0, 6.0):
                 layout.mesh("marking").add(*g.strip(piece, 0.06, -0.06, 0.03))
@@ -146,7 +159,9 @@ def _roads(hdmap: HDMap, layout: WorldLayout) -> None:
         # Kerb and sidewalk on the right of the edge (right-hand traffic).
         kerb_in = -0.5 * right.width_m
         layout.mesh("kerb").add(*g.strip(right.shape, kerb_in, kerb_in - 0.25, KERB_HEIGHT_M))
-        layout.mesh("sidewalk").add(*g.strip(right.shape, kerb_in - 0.25, kerb_in - 0.25 - SIDEWALK_WIDTH_M, KERB_HEIGHT_M))
+        layout.mesh("sidewalk").add(
+            *g.strip(right.shape, kerb_in - 0.25, kerb_in - 0.25 - SIDEWALK_WIDTH_M, KERB_HEIGHT_M)
+        )
     for stop in hdmap.stop_lines.values():
         h = stop.heading_rad
         back = np.array([math.cos(h), math.sin(h)]) * 0.4
@@ -172,7 +187,9 @@ def _disc(center: np.ndarray, normal: np.ndarray, radius: float, sides: int = 10
     ang = np.linspace(0, 2 * math.pi, sides, endpoint=False)
     ring = center + radius * (np.cos(ang)[:, None] * side + np.sin(ang)[:, None] * up)
     verts = np.vstack([center, ring])
-    tris = [(0, 1 + (k + 1) % sides, 1 + k) for k in range(sides)] + [(0, 1 + k, 1 + (k + 1) % sides) for k in range(sides)]
+    tris = [(0, 1 + (k + 1) % sides, 1 + k) for k in range(sides)] + [
+        (0, 1 + k, 1 + (k + 1) % sides) for k in range(sides)
+    ]
     return verts, np.array(tris)
 
 
@@ -183,8 +200,13 @@ def _signals(hdmap: HDMap, layout: WorldLayout) -> None:
         pos = np.array(head.position)
         layout.mesh("housing").add(*g.box(pos, np.array([head.depth_m, head.width_m, head.height_m]), head.yaw_rad))
         fwd = np.array([math.cos(head.yaw_rad), math.sin(head.yaw_rad), 0.0])
-        layout.mesh("backplate").add(*g.box(pos - fwd * (0.5 * head.depth_m + 0.01),
-                                            np.array([0.02, head.width_m + 0.3, head.height_m + 0.3]), head.yaw_rad))
+        layout.mesh("backplate").add(
+            *g.box(
+                pos - fwd * (0.5 * head.depth_m + 0.01),
+                np.array([0.02, head.width_m + 0.3, head.height_m + 0.3]),
+                head.yaw_rad,
+            )
+        )
         lamps = head_lamps(head)
         layout.lamps[head.id] = lamps
         for lamp in lamps:
@@ -195,7 +217,9 @@ def _signals(hdmap: HDMap, layout: WorldLayout) -> None:
         if head.placement == "mast_arm":
             if key not in poles_done:
                 layout.mesh("pole").add(*g.cylinder(mount, 0.14, top + 0.4))
-            layout.mesh("pole").add(*g.segment_box(np.array([mount[0], mount[1], top]), np.array([pos[0], pos[1], top]), 0.14, 0.14))
+            layout.mesh("pole").add(
+                *g.segment_box(np.array([mount[0], mount[1], top]), np.array([pos[0], pos[1], top]), 0.14, 0.14)
+            )
             layout.mesh("pole").add(*g.box(np.array([pos[0], pos[1], top - 0.15]), np.array([0.06, 0.06, 0.3])))
         else:
             if key not in poles_done:
@@ -223,14 +247,17 @@ def _buildings(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree
             setback = 0.5 * lane.width_m + 0.25 + SIDEWALK_WIDTH_M + float(rng.uniform(3, 10)) + 0.5 * depth
             c = p + right * setback
             yaw = math.atan2(d[1], d[0])
-            corners = c + np.array([[sx * 0.5 * length, sy * 0.5 * depth] for sx in (-1, 1) for sy in (-1, 1)]) @ np.array(
-                [[math.cos(yaw), math.sin(yaw)], [-math.sin(yaw), math.cos(yaw)]])
+            corners = c + np.array(
+                [[sx * 0.5 * length, sy * 0.5 * depth] for sx in (-1, 1) for sy in (-1, 1)]
+            ) @ np.array([[math.cos(yaw), math.sin(yaw)], [-math.sin(yaw), math.cos(yaw)]])
             probe = np.vstack([corners, c, 0.5 * (corners[0] + corners[3]), 0.5 * (corners[1] + corners[2])])
             clear = np.min(tree.query(probe)[0]) > 4.0
             free = all(np.hypot(*(c - q)) > 0.6 * (length + 10) for q in placed)
             if clear and free:
                 mat = f"building{int(rng.integers(5))}"
-                layout.mesh(mat).add(*g.box(np.array([c[0], c[1], 0.5 * height]), np.array([length, depth, height]), yaw))
+                layout.mesh(mat).add(
+                    *g.box(np.array([c[0], c[1], 0.5 * height]), np.array([length, depth, height]), yaw)
+                )
                 placed.append(c)
                 count += 1
             s += length + float(rng.uniform(4, 20))
@@ -255,8 +282,11 @@ class _LaneWalk:
 def _tree(layout: WorldLayout, x: float, y: float, height: float, radius: float) -> None:
     trunk_h = 0.45 * height
     layout.mesh("trunk").add(*g.cylinder(np.array([x, y, 0.0]), 0.18, trunk_h + 0.5, sides=6))
-    layout.mesh("canopy").add(*g.ellipsoid(np.array([x, y, trunk_h + 0.55 * (height - trunk_h)]),
-                                           np.array([radius, radius, 0.6 * (height - trunk_h)])))
+    layout.mesh("canopy").add(
+        *g.ellipsoid(
+            np.array([x, y, trunk_h + 0.55 * (height - trunk_h)]), np.array([radius, radius, 0.6 * (height - trunk_h)])
+        )
+    )
 
 
 def _trees(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree, junctions: np.ndarray) -> None:
@@ -282,8 +312,6 @@ def _trees(hdmap: HDMap, layout: WorldLayout, rng: np.random.Generator, tree, ju
 
 def occluder_pose(hdmap: HDMap, occ: Occluder) -> tuple[float, float, float]:
     """World ``(x, y, yaw)`` of an occluder placed along its lane."""
-    from tlsim.errors import SceneError
-
     if occ.lane not in hdmap.lanes:
         raise SceneError(f"occluder lane '{occ.lane}' is not in the network", "use a lane id of the scene's network")
     walk = _LaneWalk(hdmap.lanes[occ.lane].shape)
@@ -303,7 +331,9 @@ def _occluder(hdmap: HDMap, layout: WorldLayout, occ: Occluder) -> None:
         layout.mesh("sign").add(*g.box(np.array([x, y, h - 0.6]), np.array([0.05, w, 1.2]), yaw))
     else:
         length, width, height = occ.length_m or 12.0, occ.width_m or 2.5, occ.height_m or 3.8
-        layout.mesh("truck").add(*g.box(np.array([x, y, 0.5 + 0.5 * (height - 0.5)]), np.array([length - 2.5, width, height - 0.5]), yaw))
+        layout.mesh("truck").add(
+            *g.box(np.array([x, y, 0.5 + 0.5 * (height - 0.5)]), np.array([length - 2.5, width, height - 0.5]), yaw)
+        )
         cab = np.array([x, y]) + np.array([math.cos(yaw), math.sin(yaw)]) * (0.5 * length - 1.2)
         layout.mesh("cab").add(*g.box(np.array([cab[0], cab[1], 1.6]), np.array([2.3, width, 2.9]), yaw))
     layout.counts[occ.kind] = layout.counts.get(occ.kind, 0) + 1

@@ -6,6 +6,8 @@ import argparse
 import sys
 
 from tlsim.errors import TlsimError
+from tlsim.scenes import available_scenes, load_scene
+from tlsim.scenes.build import build_scene
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -15,9 +17,6 @@ def main(argv: list[str] | None = None) -> int:
     build = sub.add_parser("build", help="rebuild NAME's .net.xml from its plain XML with netconvert")
     build.add_argument("names", nargs="+", metavar="NAME")
     args = parser.parse_args(argv)
-    from tlsim.scenes import available_scenes, load_scene
-    from tlsim.scenes.build import build_scene
-
     try:
         if args.cmd == "list":
             for name in available_scenes():

@@ -13,7 +13,6 @@ import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
 
 from tlsim.config import from_dict, load_yaml
 from tlsim.errors import SceneError

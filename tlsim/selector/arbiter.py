@@ -72,8 +72,9 @@ class TemporalArbiter:
         """Seconds since a frame last agreed with the output (inf if never)."""
         return float("inf") if self._last_agree_t is None else t_s - self._last_agree_t
 
-    def update(self, raw: Optional[SignalState], score: float, t_s: float,
-               head_distance_m: Optional[float] = None) -> SignalState:
+    def update(
+        self, raw: Optional[SignalState], score: float, t_s: float, head_distance_m: Optional[float] = None
+    ) -> SignalState:
         """Feed one frame (``raw=None`` for no selection); returns the arbitrated state.
 
         ``head_distance_m`` is the distance to the nearest governing head [m] (None = unknown,
@@ -83,7 +84,11 @@ class TemporalArbiter:
         cfg = self.config
         if raw == SignalState.RED or raw == SignalState.RED_YELLOW:
             self._last_red_t = t_s
-        if raw == SignalState.YELLOW and self._last_red_t is not None and t_s - self._last_red_t < cfg.yellow_after_red_s:
+        if (
+            raw == SignalState.YELLOW
+            and self._last_red_t is not None
+            and t_s - self._last_red_t < cfg.yellow_after_red_s
+        ):
             raw = SignalState.RED
         if raw not in _COLOURS:
             if self._candidate != SignalState.GREEN:
@@ -97,14 +102,18 @@ class TemporalArbiter:
             self._candidate, self._candidate_n = None, 0
             self._agree(score, t_s)
             return self.state
-        if raw == self._candidate and not (raw == SignalState.GREEN and t_s - self._candidate_last_t > cfg.green_max_gap_s):
+        if raw == self._candidate and not (
+            raw == SignalState.GREEN and t_s - self._candidate_last_t > cfg.green_max_gap_s
+        ):
             self._candidate_n += 1
         else:
             self._candidate, self._candidate_n, self._candidate_t0 = raw, 1, t_s
         self._candidate_last_t = t_s
         near = head_distance_m is None or head_distance_m <= cfg.green_confirm_range_m
         if raw == SignalState.GREEN and self._last_colour != SignalState.GREEN and near:
-            confirmed = self._candidate_n >= cfg.confirm_frames and t_s - self._candidate_t0 >= cfg.green_confirm_s - 1e-9
+            confirmed = (
+                self._candidate_n >= cfg.confirm_frames and t_s - self._candidate_t0 >= cfg.green_confirm_s - 1e-9
+            )
         else:
             confirmed = self.state == SignalState.UNKNOWN or self._candidate_n >= cfg.confirm_frames
         if confirmed:

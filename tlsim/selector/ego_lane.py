@@ -109,7 +109,9 @@ class EgoLaneSelector:
         config: thresholds and arbitration.
     """
 
-    def __init__(self, camera: Camera, localization_sigma: Sequence[float], config: SelectorConfig = SelectorConfig()) -> None:
+    def __init__(
+        self, camera: Camera, localization_sigma: Sequence[float], config: SelectorConfig = SelectorConfig()
+    ) -> None:
         self.camera = camera
         self.sigma = np.asarray(localization_sigma, dtype=float)
         self.config = config
@@ -141,8 +143,14 @@ class EgoLaneSelector:
             out.append(Projection(head.id, (float(p_uv[0]), float(p_uv[1])), r, float(z)))
         return out
 
-    def select(self, detections: Sequence[Detection], heads: Sequence[SignalHead], est_pose: Pose, t_s: float,
-               other_heads: Sequence[SignalHead] = ()) -> SelectorOutput:
+    def select(
+        self,
+        detections: Sequence[Detection],
+        heads: Sequence[SignalHead],
+        est_pose: Pose,
+        t_s: float,
+        other_heads: Sequence[SignalHead] = (),
+    ) -> SelectorOutput:
         """The ego-lane state at ``t_s`` from this frame's detections.
 
         Args:
@@ -166,10 +174,14 @@ class EgoLaneSelector:
         dist = float(np.hypot(*to_cam))
         if dist < 1e-6:
             return False
-        return (math.cos(head.yaw_rad) * to_cam[0] + math.sin(head.yaw_rad) * to_cam[1]) / dist >= self.config.other_facing_min_cos
+        return (
+            math.cos(head.yaw_rad) * to_cam[0] + math.sin(head.yaw_rad) * to_cam[1]
+        ) / dist >= self.config.other_facing_min_cos
 
     @staticmethod
-    def _match(detections: Sequence[Detection], governing: Sequence[Projection], others: Sequence[Projection]) -> Optional[Detection]:
+    def _match(
+        detections: Sequence[Detection], governing: Sequence[Projection], others: Sequence[Projection]
+    ) -> Optional[Detection]:
         """The detection taken for the governing heads, or ``None``.
 
         Detections are assigned jointly to every projected head, governing or not, one detection
@@ -184,7 +196,7 @@ class EgoLaneSelector:
         """
         if not detections or not governing:
             return None
-        from scipy.optimize import linear_sum_assignment
+        from scipy.optimize import linear_sum_assignment  # lazy: scipy.optimize takes 0.7 s to import
 
         heads = list(governing) + list(others)
         centers = np.array([d.center for d in detections], dtype=float)
@@ -192,7 +204,7 @@ class EgoLaneSelector:
         radius = np.array([p.radius_px for p in heads], dtype=float)
         dist = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1])
         inside = dist <= radius[None, :]
-        if not inside[:, :len(governing)].any():
+        if not inside[:, : len(governing)].any():
             return None
         rel = dist / radius[None, :]
         outside_cost = 1e6  # larger than any sum of in-circle costs: such pairs are never preferred

@@ -31,7 +31,10 @@ class SelectorStats:
         wrong = n - correct - unknown
         names = [s.name for s in SignalState]
         return {
-            "frames": n, "correct": correct, "wrong": wrong, "unknown": unknown,
+            "frames": n,
+            "correct": correct,
+            "wrong": wrong,
+            "unknown": unknown,
             "accuracy": round(correct / n, 4) if n else None,
             "confusion": {"labels": names, "matrix": c.tolist()},
         }

@@ -8,11 +8,12 @@ refuses to start while another is running; vectorize across processes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Literal, Optional, Sequence
+from dataclasses import dataclass, replace
+from typing import Literal, Optional
 
 from tlsim.errors import NetworkError, SceneError, TrafficError
 from tlsim.scenes.loader import Scene
+from tlsim.scenes.random_traffic import generate_random_traffic
 from tlsim.scenes.schema import EgoRoute
 from tlsim.signals import SignalState, states_from_sumo
 from tlsim.traffic.types import NextSignal, VehicleState, sumo_angle_to_yaw, yaw_to_sumo_angle
@@ -31,9 +32,7 @@ _started_once = False
 
 
 def _libsumo():
-    # Imported lazily so that importing tlsim does no work and tools that never
-    # simulate (map drawing, scene building) do not load SUMO.
-    import libsumo
+    import libsumo  # lazy: loading SUMO takes 0.45 s; tools that never simulate (maps, scene builds) skip it
 
     return libsumo
 
@@ -92,13 +91,21 @@ class TrafficSession:
         """The SUMO command line this session starts with."""
         cfg = self.config
         cmd = [
-            "sumo", "-n", str(self.scene.net_file),
-            "--step-length", repr(cfg.step_length_s),
-            "--seed", str(int(cfg.seed)),
-            "--no-step-log", "true",
-            "--time-to-teleport", repr(cfg.time_to_teleport_s),
-            "--xml-validation", "never",
-            "--collision.action", "warn",
+            "sumo",
+            "-n",
+            str(self.scene.net_file),
+            "--step-length",
+            repr(cfg.step_length_s),
+            "--seed",
+            str(int(cfg.seed)),
+            "--no-step-log",
+            "true",
+            "--time-to-teleport",
+            repr(cfg.time_to_teleport_s),
+            "--xml-validation",
+            "never",
+            "--collision.action",
+            "warn",
         ]
         if not cfg.warnings:
             cmd += ["--no-warnings", "true"]
@@ -108,8 +115,6 @@ class TrafficSession:
             if self.scene.route_files:
                 routes = [str(r) for r in self.scene.route_files]
             else:
-                from tlsim.scenes.random_traffic import generate_random_traffic
-
                 trips, vtypes = generate_random_traffic(self.scene.net_file, self.scene.spec.traffic.random, cfg.seed)
                 additional.insert(0, str(vtypes))
                 routes = [str(trips)]
@@ -142,8 +147,10 @@ class TrafficSession:
                 ls.start(self.command_line())
             _started_once = True
         except Exception as err:  # libsumo raises its own exception types
-            raise NetworkError(f"SUMO could not load scene {self.scene.name}: {_first_line(err)}",
-                               "check the network and route files named in the message") from None
+            raise NetworkError(
+                f"SUMO could not load scene {self.scene.name}: {_first_line(err)}",
+                "check the network and route files named in the message",
+            ) from None
         _active = self
         self._running = True
         self._known.clear()
@@ -182,8 +189,6 @@ class TrafficSession:
         """Close and start again from time 0, optionally with a new seed (env resets use this)."""
         self.close()
         if seed is not None:
-            from dataclasses import replace
-
             self.config = replace(self.config, seed=int(seed))
         return self.start()
 
@@ -217,8 +222,9 @@ class TrafficSession:
             ls.simulationStep()
             self._move_pending = False
         except Exception as err:
-            raise TrafficError(f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}",
-                               "restart the session (reset the env)") from None
+            raise TrafficError(
+                f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}", "restart the session (reset the env)"
+            ) from None
         # One subscription per vehicle: all states then come back in a single call per step.
         for vid in ls.simulation.getDepartedIDList():
             ls.vehicle.subscribe(vid, self._sub_vars)
@@ -230,11 +236,15 @@ class TrafficSession:
             if EGO_ID in ls.vehicle.getIDList():
                 self._ego_seen = True
                 self._configure_ego()
-            elif ls.simulation.getTime() > self.ego_spec.depart_s + 1.0 and EGO_ID not in ls.simulation.getPendingVehicles():
+            elif (
+                ls.simulation.getTime() > self.ego_spec.depart_s + 1.0
+                and EGO_ID not in ls.simulation.getPendingVehicles()
+            ):
                 raise TrafficError(
                     f"the ego could not depart on lane {self.ego_spec.start_lane} at t={self.ego_spec.depart_s}s "
                     "(SUMO dropped it, e.g. its depart speed exceeds what the lanes ahead allow)",
-                    "lower ego.depart_speed_mps or move ego.depart_pos_m")
+                    "lower ego.depart_speed_mps or move ego.depart_pos_m",
+                )
         return ls.simulation.getTime()
 
     # ------------------------------------------------------------------ signals
@@ -270,8 +280,9 @@ class TrafficSession:
         self._require_running()
         n = len(self.tls_state_string(tls_id))
         if len(state) != n:
-            raise TrafficError(f"set_signal_state: {tls_id} has {n} links, got a {len(state)}-character state",
-                               f"pass {n} characters")
+            raise TrafficError(
+                f"set_signal_state: {tls_id} has {n} links, got a {len(state)}-character state", f"pass {n} characters"
+            )
         _libsumo().trafficlight.setRedYellowGreenState(tls_id, state)
 
     def controlled_links(self, tls_id: str) -> list[list[tuple[str, str, str]]]:
@@ -297,9 +308,23 @@ class TrafficSession:
             info = self._static_info(veh, vid)
             type_id, (length, width, height, vclass), color = info
             x, y, z = r[pos_k]
-            out.append(VehicleState(
-                id=vid, type_id=type_id, vclass=vclass, x_m=x, y_m=y, z_m=z, yaw_rad=sumo_angle_to_yaw(r[ang_k]),
-                speed_mps=r[spd_k], length_m=length, width_m=width, height_m=height, lane_id=r[lane_k], color=color))
+            out.append(
+                VehicleState(
+                    id=vid,
+                    type_id=type_id,
+                    vclass=vclass,
+                    x_m=x,
+                    y_m=y,
+                    z_m=z,
+                    yaw_rad=sumo_angle_to_yaw(r[ang_k]),
+                    speed_mps=r[spd_k],
+                    length_m=length,
+                    width_m=width,
+                    height_m=height,
+                    lane_id=r[lane_k],
+                    color=color,
+                )
+            )
         return out
 
     def _static_info(self, veh, vid: str):
@@ -320,9 +345,19 @@ class TrafficSession:
         type_id, (length, width, height, vclass), color = self._static_info(veh, vid)
         x, y, z = veh.getPosition3D(vid)
         return VehicleState(
-            id=vid, type_id=type_id, vclass=vclass, x_m=x, y_m=y, z_m=z,
-            yaw_rad=sumo_angle_to_yaw(veh.getAngle(vid)), speed_mps=veh.getSpeed(vid),
-            length_m=length, width_m=width, height_m=height, lane_id=veh.getLaneID(vid), color=color,
+            id=vid,
+            type_id=type_id,
+            vclass=vclass,
+            x_m=x,
+            y_m=y,
+            z_m=z,
+            yaw_rad=sumo_angle_to_yaw(veh.getAngle(vid)),
+            speed_mps=veh.getSpeed(vid),
+            length_m=length,
+            width_m=width,
+            height_m=height,
+            lane_id=veh.getLaneID(vid),
+            color=color,
         )
 
     def vehicle_count(self) -> int:
@@ -364,8 +399,10 @@ class TrafficSession:
             if not math.isfinite(value):
                 raise TrafficError(f"move_ego: {name} is {value}", "pass finite numbers for the ego pose and speed")
         if not self.ego_present():
-            raise TrafficError("move_ego: the ego is not in the network (not yet departed or already arrived)",
-                               "check ego_present() before moving it")
+            raise TrafficError(
+                "move_ego: the ego is not in the network (not yet departed or already arrived)",
+                "check ego_present() before moving it",
+            )
         veh = _libsumo().vehicle
         edge, lane_index = "", -1
         if lane_id and not lane_id.startswith(":"):
@@ -416,21 +453,27 @@ class TrafficSession:
         """Upcoming signals on the ego's route, nearest first (``vehicle.getNextTLS``)."""
         if not self.ego_present():
             return []
-        return [NextSignal(tls, int(idx), float(dist), SignalState.from_sumo(state))
-                for tls, idx, dist, state in _libsumo().vehicle.getNextTLS(EGO_ID)]
+        return [
+            NextSignal(tls, int(idx), float(dist), SignalState.from_sumo(state))
+            for tls, idx, dist, state in _libsumo().vehicle.getNextTLS(EGO_ID)
+        ]
 
     def _insert_ego(self, spec: EgoRoute) -> None:
         ls = _libsumo()
         lanes = set(ls.lane.getIDList())
         if spec.start_lane not in lanes:
-            raise SceneError(f"ego.start_lane '{spec.start_lane}' is not a lane of {self.scene.net_file.name}",
-                             "use a lane id such as EDGE_0 from the network")
+            raise SceneError(
+                f"ego.start_lane '{spec.start_lane}' is not a lane of {self.scene.net_file.name}",
+                "use a lane id such as EDGE_0 from the network",
+            )
         start_edge = ls.lane.getEdgeID(spec.start_lane)
         waypoints = [start_edge, *spec.via_edges, spec.end_edge]
         edges_all = set(ls.edge.getIDList())
         for e in waypoints:
             if e not in edges_all:
-                raise SceneError(f"ego route edge '{e}' is not in {self.scene.net_file.name}", "use edge ids from the network")
+                raise SceneError(
+                    f"ego route edge '{e}' is not in {self.scene.net_file.name}", "use edge ids from the network"
+                )
         # A passenger car of the ego's size; some networks redefine DEFAULT_VEHTYPE (e.g. as a bicycle).
         vt = ls.vehicletype
         vt.copy("DEFAULT_VEHTYPE", EGO_TYPE)
@@ -449,15 +492,26 @@ class TrafficSession:
         for a, b in zip(waypoints, waypoints[1:]):
             found = ls.simulation.findRoute(a, b, vType=EGO_TYPE)
             if not found.edges:
-                raise SceneError(f"no route for the ego from edge '{a}' to '{b}'", "pick an end_edge reachable from start_lane")
+                raise SceneError(
+                    f"no route for the ego from edge '{a}' to '{b}'", "pick an end_edge reachable from start_lane"
+                )
             route.extend(found.edges[1:])
         if spec.depart_pos_m > ls.lane.getLength(spec.start_lane):
-            raise SceneError(f"ego.depart_pos_m {spec.depart_pos_m} is beyond the end of lane {spec.start_lane}",
-                             "use a smaller depart_pos_m")
+            raise SceneError(
+                f"ego.depart_pos_m {spec.depart_pos_m} is beyond the end of lane {spec.start_lane}",
+                "use a smaller depart_pos_m",
+            )
         ls.route.add(EGO_ROUTE, route)
         lane_index = spec.start_lane.rpartition("_")[2]
-        ls.vehicle.add(EGO_ID, EGO_ROUTE, typeID=EGO_TYPE, depart=repr(spec.depart_s), departLane=lane_index,
-                       departPos=repr(spec.depart_pos_m), departSpeed=repr(spec.depart_speed_mps))
+        ls.vehicle.add(
+            EGO_ID,
+            EGO_ROUTE,
+            typeID=EGO_TYPE,
+            depart=repr(spec.depart_s),
+            departLane=lane_index,
+            departPos=repr(spec.depart_pos_m),
+            departSpeed=repr(spec.depart_speed_mps),
+        )
         self._ego_route = route
 
     def _configure_ego(self) -> None:

@@ -9,14 +9,22 @@ traffic, the ego, and stop lines coloured by their true state.
 from __future__ import annotations
 
 import math
+import os
 
 import cv2
 import numpy as np
 
+from tlsim.errors import TlsimError
 from tlsim.signals import SignalState
 
-STATE_BGR = {SignalState.RED: (40, 40, 235), SignalState.RED_YELLOW: (0, 140, 255), SignalState.YELLOW: (0, 215, 255),
-             SignalState.GREEN: (60, 220, 60), SignalState.OFF: (150, 150, 150), SignalState.UNKNOWN: (230, 230, 230)}
+STATE_BGR = {
+    SignalState.RED: (40, 40, 235),
+    SignalState.RED_YELLOW: (0, 140, 255),
+    SignalState.YELLOW: (0, 215, 255),
+    SignalState.GREEN: (60, 220, 60),
+    SignalState.OFF: (150, 150, 150),
+    SignalState.UNKNOWN: (230, 230, 230),
+}
 ORANGE = (0, 140, 255)
 PANEL_W = 260
 M_PER_PX = 0.4
@@ -44,11 +52,21 @@ def camera_overlay(image_rgb: np.ndarray, record) -> np.ndarray:
     cv2.rectangle(img, (0, 0), (img.shape[1], 22), (0, 0, 0), -1)
     cv2.putText(img, text, (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, color, 1, cv2.LINE_AA)
     d = "-" if record.stop_distance_m is None else f"{record.stop_distance_m:.1f} m"
-    cv2.putText(img, f"t={record.t_s:.1f}s  v={record.speed_mps:.1f} m/s  a={record.accel_mps2:+.1f}  stop line {d}",
-                (6, img.shape[0] - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(
+        img,
+        f"t={record.t_s:.1f}s  v={record.speed_mps:.1f} m/s  a={record.accel_mps2:+.1f}  stop line {d}",
+        (6, img.shape[0] - 8),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        0.45,
+        (255, 255, 255),
+        1,
+        cv2.LINE_AA,
+    )
     for ev in record.events:
         if ev.kind in ("red_violation", "amber_violation", "collision"):
-            cv2.putText(img, ev.kind.replace("_", " ").upper(), (200, 60), cv2.FONT_HERSHEY_SIMPLEX, 0.9, (0, 0, 255), 2)
+            cv2.putText(
+                img, ev.kind.replace("_", " ").upper(), (200, 60), cv2.FONT_HERSHEY_SIMPLEX, 0.9, (0, 0, 255), 2
+            )
     return img
 
 
@@ -90,7 +108,10 @@ def topdown_panel(hdmap, record, vehicles, tls_states: dict, height: int) -> np.
 def _box(panel, to_px, center, yaw, length, width, color) -> None:
     c, s = math.cos(yaw), math.sin(yaw)
     hl, hw = 0.5 * length, 0.5 * width
-    corners = [(center[0] + dx * c - dy * s, center[1] + dx * s + dy * c) for dx, dy in ((hl, hw), (hl, -hw), (-hl, -hw), (-hl, hw))]
+    corners = [
+        (center[0] + dx * c - dy * s, center[1] + dx * s + dy * c)
+        for dx, dy in ((hl, hw), (hl, -hw), (-hl, -hw), (-hl, hw))
+    ]
     cv2.fillConvexPoly(panel, to_px(corners), color)
 
 
@@ -98,14 +119,10 @@ class VideoWriter:
     """MP4 writer (OpenCV's ``mp4v``), written to a temp name and renamed on close."""
 
     def __init__(self, path: str, fps: float, size: tuple[int, int]) -> None:
-        import os
-
         self.path = path
         self.tmp = os.path.join(os.path.dirname(os.path.abspath(path)), f".{os.path.basename(path)}.tmp.mp4")
         self.writer = cv2.VideoWriter(self.tmp, cv2.VideoWriter_fourcc(*"mp4v"), fps, size)
         if not self.writer.isOpened():
-            from tlsim.errors import TlsimError
-
             raise TlsimError(f"cannot open a video writer for {path}", "check the output folder is writable")
         self.frames = 0
 
@@ -114,7 +131,5 @@ class VideoWriter:
         self.frames += 1
 
     def close(self) -> None:
-        import os
-
         self.writer.release()
         os.replace(self.tmp, self.path)

@@ -8,17 +8,23 @@ import numpy as np
 
 from tlsim.signals import SignalState
 
-STATE_RGB = {SignalState.RED: "#e02020", SignalState.RED_YELLOW: "#ff8c00", SignalState.YELLOW: "#f0c000",
-             SignalState.GREEN: "#20b040", SignalState.OFF: "#909090", SignalState.UNKNOWN: "#d0d0d0"}
+STATE_RGB = {
+    SignalState.RED: "#e02020",
+    SignalState.RED_YELLOW: "#ff8c00",
+    SignalState.YELLOW: "#f0c000",
+    SignalState.GREEN: "#20b040",
+    SignalState.OFF: "#909090",
+    SignalState.UNKNOWN: "#d0d0d0",
+}
 
 
 def plot_profile(records, out: str, title: str = "") -> str:
     """Two panels: speed vs distance to the next stop line (points coloured by the true state), and
     speed over time with the true and the selected state as colour bands. Written atomically."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib costs 0.3 s or more to import; only writing a profile needs it
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: see above (and after the backend is chosen)
 
     t = np.array([r.t_s for r in records])
     v = np.array([r.speed_mps for r in records])
