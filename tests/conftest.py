@@ -19,6 +19,7 @@ def pytest_collection_modifyitems(config, items):
     first: the longest group, started last, would leave the other worker idle at the end.
     Without xdist the marks do nothing.
     """
+
     def fast(item) -> bool:
         return "fast_run" in getattr(item, "fixturenames", ())
 
@@ -32,9 +33,27 @@ def pytest_collection_modifyitems(config, items):
 def netgenerate_grid(tmp_path_factory) -> Path:
     """A 3x3 netgenerate grid with guessed traffic lights."""
     out = tmp_path_factory.mktemp("grid") / "grid.net.xml"
-    subprocess.run([str(sumo_home.binary("netgenerate")), "--grid", "--grid.number", "3", "--grid.length", "200",
-                    "--default.lanenumber", "2", "--tls.guess", "true", "--no-turnarounds", "true",
-                    "--output-file", str(out)], check=True, capture_output=True, env=sumo_home.environment())
+    subprocess.run(
+        [
+            str(sumo_home.binary("netgenerate")),
+            "--grid",
+            "--grid.number",
+            "3",
+            "--grid.length",
+            "200",
+            "--default.lanenumber",
+            "2",
+            "--tls.guess",
+            "true",
+            "--no-turnarounds",
+            "true",
+            "--output-file",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        env=sumo_home.environment(),
+    )
     return out
 
 
@@ -42,6 +61,19 @@ def netgenerate_grid(tmp_path_factory) -> Path:
 def signal_free_net(tmp_path_factory) -> Path:
     """A netgenerate grid with no traffic lights at all."""
     out = tmp_path_factory.mktemp("nosignal") / "plain.net.xml"
-    subprocess.run([str(sumo_home.binary("netgenerate")), "--grid", "--grid.number", "2", "--grid.length", "100",
-                    "--output-file", str(out)], check=True, capture_output=True, env=sumo_home.environment())
+    subprocess.run(
+        [
+            str(sumo_home.binary("netgenerate")),
+            "--grid",
+            "--grid.number",
+            "2",
+            "--grid.length",
+            "100",
+            "--output-file",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        env=sumo_home.environment(),
+    )
     return out

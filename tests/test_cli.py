@@ -4,8 +4,8 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
-import pytest
 import yaml
 
 from tlsim.scenes import scenes_dir
@@ -57,7 +57,9 @@ def test_malformed_net_xml(tmp_path):
     bad = tmp_path / "bad.net.xml"
     bad.write_text('<net version="1.20"><edge id="a"></net>')
     assert_one_line_error(run("tlsim.run", "--scene", str(bad)), "malformed XML", "line 1")
-    assert_one_line_error(run("tlsim.hdmap", "show", "--scene", str(bad), "--out", str(tmp_path / "m.png")), "malformed XML")
+    assert_one_line_error(
+        run("tlsim.hdmap", "show", "--scene", str(bad), "--out", str(tmp_path / "m.png")), "malformed XML"
+    )
 
 
 def test_malformed_plain_xml_build_keeps_network(tmp_path):
@@ -79,13 +81,31 @@ def test_run_cross4_writes_report_video_and_profile(tmp_path):
     # the suite's vitlr3_rknn_cross4_red_arrival case, which would double this test's time; the
     # fast subset runs the rknn backend on a shorter approach (vitlr3_rknn_cross4_red_near).
     out = tmp_path / "run"
-    proc = run("tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--backend", "onnx", "--out", str(out))
+    proc = run(
+        "tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--backend", "onnx", "--out", str(out)
+    )
     assert proc.returncode == 0, proc.stderr
     assert "score" in proc.stdout and "real-time factor" in proc.stdout
     report = json.loads((out / "report.json").read_text())
-    for key in ("scene", "seed", "agent", "perception", "backend", "score", "red_violations", "amber_violations",
-                "stopped_correctly", "false_stops", "collisions", "hard_brakes", "route_completion",
-                "selector_accuracy", "sim_s", "wall_s", "events"):
+    for key in (
+        "scene",
+        "seed",
+        "agent",
+        "perception",
+        "backend",
+        "score",
+        "red_violations",
+        "amber_violations",
+        "stopped_correctly",
+        "false_stops",
+        "collisions",
+        "hard_brakes",
+        "route_completion",
+        "selector_accuracy",
+        "sim_s",
+        "wall_s",
+        "events",
+    ):
         assert key in report
     assert report["red_violations"] == 0 and report["stopped_correctly"] == 1
     assert report["perception"] == "vitlr3" and report["backend"] == "onnx"
@@ -114,7 +134,9 @@ def test_run_same_seed_same_result(tmp_path):
 def test_unknown_agent_and_bad_agent_file(tmp_path):
     assert_one_line_error(run("tlsim.run", "--agent", "nosuch"), "nosuch", "stop_line")
     bad = tmp_path / "bad_agent.py"
-    bad.write_text("def make_agent():\n    class A:\n        def reset(self): pass\n        def act(self, obs): return float('nan')\n    return A()\n")
+    bad.write_text(
+        "def make_agent():\n    class A:\n        def reset(self): pass\n        def act(self, obs): return float('nan')\n    return A()\n"
+    )
     assert_one_line_error(run("tlsim.run", "--agent", str(bad), "--perception", "none"), "non-finite")
 
 
@@ -131,17 +153,38 @@ def test_corrupt_vitlr_weights_are_a_clear_error(tmp_path):
     dst.mkdir()
     shutil.copyfile(MODELS_DIR / "vitlr3" / "config.json", dst / "config.json")
     dst.joinpath("weights.pt").write_bytes((MODELS_DIR / "vitlr3" / "weights.pt").read_bytes()[:1000])
-    assert_one_line_error(run("tlsim.run", "--perception", "vitlr3", "--backend", "onnx", "--models", str(tmp_path)),
-                          "weights.pt", "re-export")
+    assert_one_line_error(
+        run("tlsim.run", "--perception", "vitlr3", "--backend", "onnx", "--models", str(tmp_path)),
+        "weights.pt",
+        "re-export",
+    )
 
 
 def test_run_any_network_by_path(netgenerate_grid, tmp_path):
     import os
 
     env = dict(os.environ, TLSIM_CACHE=str(tmp_path))
-    proc = subprocess.run([sys.executable, "-m", "tlsim.run", "--scene", str(netgenerate_grid), "--duration", "20",
-                           "--agent", "oracle", "--perception", "none", "--out", str(tmp_path / "grid")],
-                          capture_output=True, text=True, env=env, timeout=1800)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tlsim.run",
+            "--scene",
+            str(netgenerate_grid),
+            "--duration",
+            "20",
+            "--agent",
+            "oracle",
+            "--perception",
+            "none",
+            "--out",
+            str(tmp_path / "grid"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=1800,
+    )
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / "grid" / "report.json").read_text())["collisions"] == 0
 
@@ -167,3 +210,35 @@ def test_demo_defaults_to_vitlr3_on_the_rknn_simulator():
 
     args = build_parser().parse_args([])
     assert (args.scene, args.perception, args.backend) == ("cross4", "vitlr3", "rknn")
+
+
+def test_run_a_recognizer_by_path(tmp_path):
+    plugin = Path(__file__).parent / "recognition" / "plugins" / "tiny_recognizer.py"
+    out = tmp_path / "plugin"
+    proc = run(
+        "tlsim.run",
+        "--perception",
+        str(plugin),
+        "--perception-arg",
+        "score=0.7",
+        "--duration",
+        "6",
+        "--no-video",
+        "--out",
+        str(out),
+    )
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert report["perception"] == str(plugin) and report["selector_accuracy"] is not None
+    assert_one_line_error(
+        run("tlsim.run", "--perception", str(tmp_path / "missing.py")), "missing.py", "make_recognizer"
+    )
+    assert_one_line_error(run("tlsim.run", "--perception", str(plugin), "--perception-arg", "score"), "KEY=VALUE")
+
+
+def test_old_perception_name_is_an_alias(tmp_path):
+    proc = run("tlsim.run", "--perception", "oracle", "--duration", "3", "--no-video", "--out", str(tmp_path / "old"))
+    assert proc.returncode == 0, proc.stderr
+    assert "perception 'oracle' (--perception) is deprecated, use 'gt-boxes'" in proc.stderr
+    assert json.loads((tmp_path / "old" / "report.json").read_text())["perception"] == "gt-boxes"
+    assert_one_line_error(run("tlsim.run", "--perception", "vitlr4"), "unknown perception 'vitlr4'", "gt-boxes")

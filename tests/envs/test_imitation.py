@@ -22,8 +22,7 @@ def test_discounted_reward_to_go():
 
 
 def _make(rank):
-    config = {"scene": "cross4", "perception": "noisy-oracle", "time_limit_s": 8.0,
-              "ego": "scene" if rank == 0 else "random"}
+    config = {"scene": "cross4", "perception": "noisy", "time_limit_s": 8.0, "ego": "scene" if rank == 0 else "random"}
     return UnitAction(PolicyFeatures(gym.make("tlsim/TrafficLight-v0", config=config)))
 
 
@@ -41,8 +40,9 @@ def test_dagger_collects_expert_labels_and_the_clone_fits_them():
     assert np.array_equal(again.obs, demos.obs) and np.array_equal(again.actions, demos.actions)
 
     env = _make(0)
-    policy = ActorCriticPolicy(env.observation_space, env.action_space, lambda _: 1e-3,
-                               net_arch={"pi": [64, 64], "vf": [64, 64]})
+    policy = ActorCriticPolicy(
+        env.observation_space, env.action_space, lambda _: 1e-3, net_arch={"pi": [64, 64], "vf": [64, 64]}
+    )
     env.close()
     fit = fit_policy(policy, demos, epochs=40, batch=64, lr=3e-3, value_from_round=0)
     assert fit["last"]["actor_mse"] < 0.5 * fit["first"]["actor_mse"]

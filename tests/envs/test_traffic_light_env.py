@@ -8,7 +8,7 @@ from gymnasium.utils.env_checker import check_env
 import tlsim  # noqa: F401  (registers the env)
 from tlsim.errors import ConfigError, TlsimError
 
-FAST = {"perception": "noisy-oracle", "time_limit_s": 20.0}
+FAST = {"perception": "noisy", "time_limit_s": 20.0}
 
 
 def make(**config):
@@ -25,7 +25,7 @@ def test_registered_and_configurable():
         gym.make("tlsim/TrafficLight-v0", config={"reward": {"speed": 1.0}})
 
 
-@pytest.mark.parametrize("perception", ["oracle", "noisy-oracle"])
+@pytest.mark.parametrize("perception", ["truth", "noisy"])
 def test_check_env_state_mode(perception):
     env = make(perception=perception)
     check_env(env.unwrapped, skip_render_check=True)
@@ -33,8 +33,11 @@ def test_check_env_state_mode(perception):
 
 
 def test_check_env_camera_mode_and_render():
-    env = gym.make("tlsim/TrafficLight-v0", config={"perception": "noisy-oracle", "observation": {"type": "camera"},
-                                                      "time_limit_s": 5.0}, render_mode="rgb_array")
+    env = gym.make(
+        "tlsim/TrafficLight-v0",
+        config={"perception": "noisy", "observation": {"type": "camera"}, "time_limit_s": 5.0},
+        render_mode="rgb_array",
+    )
     check_env(env.unwrapped, skip_render_check=True)
     obs, _ = env.reset(seed=1)
     assert obs["image"].shape == (384, 640, 3) and obs["image"].dtype == np.uint8 and obs["image"].mean() > 20
@@ -92,7 +95,12 @@ def test_reward_breakdown_and_episode_end():
 def test_bad_actions():
     env = make()
     env.reset(seed=0)
-    for bad in (np.array([np.nan], np.float32), np.array([np.inf], np.float32), np.array([1.0, 2.0], np.float32), "fast"):
+    for bad in (
+        np.array([np.nan], np.float32),
+        np.array([np.inf], np.float32),
+        np.array([1.0, 2.0], np.float32),
+        "fast",
+    ):
         with pytest.raises(TlsimError, match="finite"):
             env.step(bad)
     env.close()
@@ -177,13 +185,38 @@ def test_ppo_smoke():
 
 
 def test_vitlr_perception_contract():
-    """vitlr: check_env passes once models/vitlr3 is deployed; until then reset names the missing model."""
+    """vitlr3: check_env passes once models/vitlr3 is deployed; until then reset names the missing model."""
     from tlsim.recognition.factory import MODELS_DIR
 
-    env = make(perception="vitlr", observation={"type": "camera"}, perception_backend="onnx", time_limit_s=2.0)
+    env = make(perception="vitlr3", observation={"type": "camera"}, backend="onnx", time_limit_s=2.0)
     if (MODELS_DIR / "vitlr3" / "weights.pt").is_file():
         check_env(env.unwrapped, skip_render_check=True)
     else:
         with pytest.raises(TlsimError, match="vitlr3"):
             env.reset(seed=0)
     env.close()
+
+
+def test_old_perception_names_are_aliases(capsys):
+    """The env's old names still work for one version, each with a deprecation line, and mean the same."""
+    for old, new in (("oracle", "truth"), ("noisy-oracle", "noisy")):
+        a, b = make(perception=old), make(perception=new)
+        assert a.unwrapped.config["perception"] == new
+        assert np.array_equal(_flat(_rollout_env(a, 5)), _flat(_rollout_env(b, 5)))
+    env = make(perception="vitlr", perception_backend="onnx")
+    assert env.unwrapped.config["perception"] == "vitlr3" and env.unwrapped.config["backend"] == "onnx"
+    env.close()
+    err = capsys.readouterr().err
+    assert "perception 'noisy-oracle'" in err and "use 'noisy'" in err and "'perception_backend'" in err
+    with pytest.raises(ConfigError, match="unknown perception 'vitlr4'"):
+        make(perception="vitlr4")
+
+
+def _rollout_env(env, seed, steps=20):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(steps):
+        obs, reward, term, trunc, _ = env.step(np.array([0.5], np.float32))
+        out.append((obs, reward))
+    env.close()
+    return out

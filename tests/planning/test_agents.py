@@ -19,12 +19,12 @@ def test_reference_agents_load():
 def test_stop_line_decisions():
     a = load_agent("stop_line")
     assert a.act(obs(S.GREEN, 40.0, 10.0)) > 0
-    assert a.act(obs(S.RED, 20.0, 10.0)) < -2.0            # brakes for red
+    assert a.act(obs(S.RED, 20.0, 10.0)) < -2.0  # brakes for red
     a.reset()
-    assert a.act(obs(S.YELLOW, 15.0, 13.0)) > -1.0         # dilemma zone: goes
+    assert a.act(obs(S.YELLOW, 15.0, 13.0)) > -1.0  # dilemma zone: goes
     a.reset()
-    assert a.act(obs(S.YELLOW, 80.0, 13.0)) < 0.0          # can stop: stops
-    assert a.act(obs(S.UNKNOWN, 10.0, 8.0)) < -2.0         # unknown: conservative
+    assert a.act(obs(S.YELLOW, 80.0, 13.0)) < 0.0  # can stop: stops
+    assert a.act(obs(S.UNKNOWN, 10.0, 8.0)) < -2.0  # unknown: conservative
     assert load_agent("ignore_lights").act(obs(S.RED, 10.0, 10.0)) > 0
     assert a.act(obs(S.GREEN, 60.0, 10.0, leader=8.0)) < -1.0  # follows the leader
 
@@ -35,7 +35,7 @@ def test_stop_line_does_not_creep_over_the_line_when_slow_inside_the_margin(stat
     # not roll on as if committed.
     a = load_agent("stop_line")
     assert a.act(obs(state, 1.2, 0.8)) < -0.2
-    assert a.act(obs(state, 0.3, 0.0)) <= 0.0              # waiting at the line: stays
+    assert a.act(obs(state, 0.3, 0.0)) <= 0.0  # waiting at the line: stays
 
 
 def test_bad_agents(tmp_path):

@@ -7,12 +7,12 @@ from types import SimpleNamespace
 import pytest
 
 from tlsim.errors import ConfigError
-from tlsim.recognition.oracle import OracleRecognizer
+from tlsim.recognition.gt_boxes import GtBoxesRecognizer
 from tlsim.recognition.pipeline import NpuPipeline, PipelineConfig
 
 
-class _Counting(OracleRecognizer):
-    """The oracle, counting the frames that reach it."""
+class _Counting(GtBoxesRecognizer):
+    """Ground-truth boxes, counting the frames that reach it."""
 
     def __init__(self):
         super().__init__()
@@ -67,7 +67,7 @@ def test_latency_defaults_to_the_recognizers_npu_estimate():
     rec = _Counting()
     rec.npu_latency_s = lambda chip: {"rv1126": 0.04, "rv1126b": 0.025}[chip]
     assert NpuPipeline(rec, PipelineConfig(chip="rv1126b")).latency_s == 0.025
-    assert NpuPipeline(OracleRecognizer()).latency_s == 0.0
+    assert NpuPipeline(GtBoxesRecognizer()).latency_s == 0.0
 
 
 @pytest.mark.parametrize("kw", [{"policy": "lifo"}, {"capture_delay_s": -1}, {"chip": "rk3588"}])

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 BASELINE = DEFAULT_CASES / "baseline.json"
-#: The fast subset of ``make test``: the cases marked ``fast: true`` (oracle/no perception, plus
+#: The fast subset of ``make test``: the cases marked ``fast: true`` (gt-boxes/no perception, plus
 #: ViTLR-3 on the onnx and on the rknn backend).
 FAST_FILTER = "fast"
 

@@ -4,17 +4,32 @@ from tlsim.suite.baseline import regressions
 
 
 def _r(name, status, red=0, amber=0, expect=None):
-    return {"name": name, "status": status, "reasons": ["why"], "expect": expect or {"red_violations": 0},
-            "metrics": {"red_violations": red, "amber_violations": amber}}
+    return {
+        "name": name,
+        "status": status,
+        "reasons": ["why"],
+        "expect": expect or {"red_violations": 0},
+        "metrics": {"red_violations": red, "amber_violations": amber},
+    }
 
 
 def test_regression_rule():
-    base = {"a": {"status": "pass", "red_violations": 0, "amber_violations": 0},
-            "b": {"status": "fail", "red_violations": 1, "amber_violations": 0},
-            "c": {"status": "pass", "red_violations": 1, "amber_violations": 0},
-            "d": {"status": "pass", "red_violations": 0, "amber_violations": 0}}
-    lines = regressions([_r("a", "fail", red=1), _r("b", "fail", red=2),
-                         _r("c", "pass", red=3, expect={"red_violations": ">=1"}), _r("d", "skipped"), _r("new", "fail", red=5)], base)
+    base = {
+        "a": {"status": "pass", "red_violations": 0, "amber_violations": 0},
+        "b": {"status": "fail", "red_violations": 1, "amber_violations": 0},
+        "c": {"status": "pass", "red_violations": 1, "amber_violations": 0},
+        "d": {"status": "pass", "red_violations": 0, "amber_violations": 0},
+    }
+    lines = regressions(
+        [
+            _r("a", "fail", red=1),
+            _r("b", "fail", red=2),
+            _r("c", "pass", red=3, expect={"red_violations": ">=1"}),
+            _r("d", "skipped"),
+            _r("new", "fail", red=5),
+        ],
+        base,
+    )
     assert lines[0].startswith("REGRESSION a: passed in baseline, now fail")
     assert lines[1] == "REGRESSION b: red_violations 1 -> 2"
     assert len(lines) == 2
@@ -38,10 +53,12 @@ def test_committed_baseline_covers_every_case_and_holds_the_claims():
     cases = {c.spec.name: c.spec for c in load_cases(DEFAULT_CASES)}
     assert set(cases) <= set(base), f"no baseline entry for {sorted(set(cases) - set(base))}"
     assert not [n for n in cases if base[n]["status"] == "skipped"]
-    nominal_v3 = [n for n, s in cases.items() if s.perception == "vitlr3" and s.agent == "stop_line" and s.group == "nominal"]
+    nominal_v3 = [
+        n for n, s in cases.items() if s.perception == "vitlr3" and s.agent == "stop_line" and s.group == "nominal"
+    ]
     assert nominal_v3 and all(base[n]["red_violations"] == 0 for n in nominal_v3)
     tally = defaultdict(lambda: {"vitlr1": [0, 0, 0], "vitlr3": [0, 0, 0]})
-    pairs = [(n, "vitlr1" + n[len("vitlr3"):]) for n in cases if n.startswith("vitlr3_")]
+    pairs = [(n, "vitlr1" + n[len("vitlr3") :]) for n in cases if n.startswith("vitlr3_")]
     for n3, n1 in (p for p in pairs if p[1] in cases):
         for name, perception in ((n3, "vitlr3"), (n1, "vitlr1")):
             b, t = base[name], tally[cases[name].group][perception]

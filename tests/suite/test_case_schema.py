@@ -19,7 +19,7 @@ def test_committed_catalogue():
     groups = {c.spec.group for c in cases}
     assert {"nominal", "neighbour", "occlusion", "lighting", "localization", "edge"} <= groups
     assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(c.spec.perception, c.spec.backend) for c in cases}
-    # The fast subset: oracle/no-camera cases plus one ViTLR-3 case per deployed backend.
+    # The fast subset: gt-boxes/no-camera cases plus one ViTLR-3 case per deployed backend.
     fast = [c.spec for c in cases if c.spec.fast]
     assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(s.perception, s.backend) for s in fast}
     assert sum(s.perception.startswith("vitlr") for s in fast) == 2
@@ -55,8 +55,18 @@ def test_duplicate_names(tmp_path):
         load_cases(tmp_path)
 
 
-@pytest.mark.parametrize("text,value,ok", [(0, 0, True), (0, 1, False), (">=1", 1, True), (">=1", 0, False),
-                                           ("<2", 1, True), ("!=0", 0, False), ("== 3", 3, True)])
+@pytest.mark.parametrize(
+    "text,value,ok",
+    [
+        (0, 0, True),
+        (0, 1, False),
+        (">=1", 1, True),
+        (">=1", 0, False),
+        ("<2", 1, True),
+        ("!=0", 0, False),
+        ("== 3", 3, True),
+    ],
+)
 def test_expectations(text, value, ok):
     assert check_expectation(value, text) is ok
 
@@ -67,7 +77,17 @@ def test_bad_expectation():
 
 
 class _Spec:
-    def __init__(self, name, tags=(), fast=False, perception="oracle", group="nominal", scene="cross4", agent="stop_line", backend="rknn"):
+    def __init__(
+        self,
+        name,
+        tags=(),
+        fast=False,
+        perception="gt-boxes",
+        group="nominal",
+        scene="cross4",
+        agent="stop_line",
+        backend="rknn",
+    ):
         self.name, self.tags, self.fast, self.perception, self.group = name, tags, fast, perception, group
         self.scene, self.agent, self.backend = scene, agent, backend
 
@@ -75,7 +95,7 @@ class _Spec:
 def test_filter_language():
     a = _Spec("cross4_red_arrival", ("timing",), fast=True)
     b = _Spec("vitlr3_onnx_x", ("vitlr",), perception="vitlr3", group="lighting")
-    f = compile_filter("fast and (perception:oracle or perception:none)")
+    f = compile_filter("fast and (perception:gt-boxes or perception:none)")
     assert f(a) and not f(b)
     assert compile_filter("not tag:vitlr")(a) and not compile_filter("not tag:vitlr")(b)
     assert compile_filter("name:cross4_*")(a) and compile_filter("red")(a) and compile_filter("")(b)

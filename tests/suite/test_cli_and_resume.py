@@ -5,8 +5,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 
@@ -17,7 +15,11 @@ def _cli(*args):
 def test_bad_filter_is_one_line_error(tmp_path):
     proc = _cli("--filter", "colour:red", "--out", str(tmp_path))
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert proc.stderr.strip().startswith("error: ") and "colour" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert (
+        proc.stderr.strip().startswith("error: ")
+        and "colour" in proc.stderr
+        and len(proc.stderr.strip().splitlines()) == 1
+    )
 
 
 def test_bad_case_file_is_one_line_error(tmp_path):
@@ -51,7 +53,10 @@ def test_resume_and_skipped_models(tmp_path):
     (cases / "a.yaml").write_text(src.replace("duration_s: 30", "duration_s: 29"))
     third = run_suite(SuiteOptions(cases=str(cases), out=str(out), backend="inline", quiet=True))
     assert third.ran == 1 and third.resumed == 1
-    assert json.loads((out / "results" / "cross4_red_oracle_agent.json").read_text())["digest"] != status["cross4_red_oracle_agent"]["digest"]
+    assert (
+        json.loads((out / "results" / "cross4_red_oracle_agent.json").read_text())["digest"]
+        != status["cross4_red_oracle_agent"]["digest"]
+    )
 
 
 def test_slowest_cases_are_dispatched_first():
@@ -84,20 +89,38 @@ def test_workers_exit_when_the_suite_is_killed(tmp_path):
     cases = tmp_path / "cases"
     cases.mkdir()
     (cases / "a.yaml").write_text((DEFAULT_CASES / "cross4" / "red_arrival.yaml").read_text())
-    proc = subprocess.Popen([sys.executable, "-m", "tlsim.suite", "--cases", str(cases), "--out", str(tmp_path / "out"),
-                             "--workers", "1", "--no-video"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "tlsim.suite",
+            "--cases",
+            str(cases),
+            "--out",
+            str(tmp_path / "out"),
+            "--workers",
+            "1",
+            "--no-video",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 120
         workers: list[int] = []
         while not workers and time.monotonic() < deadline:
             time.sleep(0.5)
-            workers = [k for k in _children(proc.pid)
-                       if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ")]
+            workers = [
+                k
+                for k in _children(proc.pid)
+                if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ")
+            ]
         assert workers, "the suite started no worker"
         time.sleep(3)  # let the worker run its initializer and start the case
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
+
     def running(pid: int) -> bool:  # a zombie waiting for init to reap it has exited
         try:
             return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"

@@ -5,7 +5,6 @@ import xml.etree.ElementTree as ET
 
 from tlsim.suite import baseline as bl
 from tlsim.suite.report import broken_links
-
 from tlsim.suite.runner import DEFAULT_CASES
 
 BASELINE = DEFAULT_CASES / "baseline.json"

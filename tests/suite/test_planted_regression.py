@@ -3,7 +3,6 @@
 from tlsim.selector import ego_lane
 from tlsim.signals import SignalState
 from tlsim.suite.__main__ import main
-
 from tlsim.suite.runner import DEFAULT_CASES
 
 BASELINE = DEFAULT_CASES / "baseline.json"
@@ -19,8 +18,19 @@ def test_always_green_selector_is_a_regression(monkeypatch, tmp_path, capsys):
     # Patched in this process, so the case runs inline (spawned workers would import the real selector).
     # The case is the left turn on its red arrow with no queue ahead: nothing but the signal stops the ego.
     monkeypatch.setattr(ego_lane.EgoLaneSelector, "select", always_green)
-    code = main(["--backend", "inline", "--filter", "name:cross4_arrow_red_turning_ego", "--baseline", str(BASELINE),
-                 "--out", str(tmp_path / "out"), "--no-video"])
+    code = main(
+        [
+            "--backend",
+            "inline",
+            "--filter",
+            "name:cross4_arrow_red_turning_ego",
+            "--baseline",
+            str(BASELINE),
+            "--out",
+            str(tmp_path / "out"),
+            "--no-video",
+        ]
+    )
     stdout = capsys.readouterr().out
     assert code == 1, stdout
     lines = [ln for ln in stdout.splitlines() if ln.startswith("REGRESSION ")]

@@ -19,10 +19,24 @@ def test_report_html_screenshot(fast_run, tmp_path):
     report = out / "report.html"
     assert broken_links(report) == []
     shot = tmp_path / "report.png"
-    proc = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-                           "--allow-file-access-from-files", f"--user-data-dir={tmp_path / 'profile'}",
-                           "--window-size=1400,1800", "--virtual-time-budget=5000", f"--screenshot={shot}", report.as_uri()],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--allow-file-access-from-files",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=1400,1800",
+            "--virtual-time-budget=5000",
+            f"--screenshot={shot}",
+            report.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert shot.is_file(), proc.stderr[-2000:]
     img = cv2.imread(str(shot))
     assert img is not None and img.shape[0] >= 1000

@@ -5,8 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
+from tlsim.bench.env import bench_env
+from tlsim.bench.loop import bench_loop
+from tlsim.bench.perception import bench_perception
+from tlsim.bench.render import bench_render
+from tlsim.bench.traffic import bench_traffic
 from tlsim.errors import TlsimError
+from tlsim.fsutil import atomic_write_text
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,11 +32,13 @@ def main(argv: list[str] | None = None) -> int:
     loop.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
     loop.add_argument("--seed", type=int, default=0)
     loop.add_argument("--json", default=None, metavar="PATH")
-    envp = sub.add_parser("env", help="gym env steps/s (state/oracle and camera/vitlr)")
+    envp = sub.add_parser("env", help="gym env steps/s (state/truth, state/noisy and camera/vitlr3)")
     envp.add_argument("--steps", type=int, default=2000)
     envp.add_argument("--seed", type=int, default=0)
     envp.add_argument("--json", default=None, metavar="PATH")
-    perc = sub.add_parser("perception", help="ViTLR per backend: wall ms/frame streaming, NPU estimate, INT8 vs FP32 mAP")
+    perc = sub.add_parser(
+        "perception", help="ViTLR per backend: wall ms/frame streaming, NPU estimate, INT8 vs FP32 mAP"
+    )
     perc.add_argument("--models", default="models", help="folder holding vitlr1, vitlr3, vitlr5 (default models)")
     perc.add_argument("--data", default="data/stld", help="dataset whose test split gives the fixed frames")
     perc.add_argument("--clips", type=int, default=4, help="test clips for the INT8 vs FP32 mAP (default 4)")
@@ -37,30 +46,16 @@ def main(argv: list[str] | None = None) -> int:
     perc.add_argument("--threads", type=int, default=None, help="CPU threads of torch/onnxruntime (default: theirs)")
     perc.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
-    from tlsim.fsutil import atomic_write_text
-
     try:
         if args.target == "traffic":
-            from tlsim.bench.traffic import bench_traffic
-
             result = bench_traffic(args.scene, seed=args.seed, steps=args.steps)
         elif args.target == "env":
-            from tlsim.bench.env import bench_env
-
             result = bench_env(steps=args.steps, seed=args.seed)
         elif args.target == "loop":
-            from tlsim.bench.loop import bench_loop
-
             result = bench_loop(duration_s=args.duration, seed=args.seed)
         elif args.target == "perception":
-            from pathlib import Path
-
-            from tlsim.bench.perception import bench_perception
-
             result = bench_perception(Path(args.models), args.data, args.clips, args.frames, args.threads)
         elif args.target == "render":
-            from tlsim.bench.render import bench_render
-
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
         print(text)

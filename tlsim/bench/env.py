@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import time
 
+import gymnasium as gym
 import numpy as np
+
+import tlsim  # noqa: F401  (registers tlsim/TrafficLight-v0)
+from tlsim.errors import TlsimError
 
 
 def _steps_per_s(config: dict, steps: int, seed: int) -> float:
-    import gymnasium as gym
-
-    import tlsim  # noqa: F401
-
     env = gym.make("tlsim/TrafficLight-v0", config=config)
     env.reset(seed=seed)
     action = np.array([0.5], np.float32)
@@ -27,13 +27,19 @@ def _steps_per_s(config: dict, steps: int, seed: int) -> float:
 
 
 def bench_env(steps: int = 2000, seed: int = 0) -> dict:
-    from tlsim.errors import TlsimError
-
-    out = {"state_oracle_steps_per_s": round(_steps_per_s({"perception": "oracle", "time_limit_s": 60.0}, steps, seed), 1),
-           "state_noisy_oracle_steps_per_s": round(_steps_per_s({"perception": "noisy-oracle", "time_limit_s": 60.0}, steps, seed), 1)}
+    out = {
+        "state_truth_steps_per_s": round(_steps_per_s({"perception": "truth", "time_limit_s": 60.0}, steps, seed), 1),
+        "state_noisy_steps_per_s": round(_steps_per_s({"perception": "noisy", "time_limit_s": 60.0}, steps, seed), 1),
+    }
     try:
-        out["camera_vitlr_steps_per_s"] = round(_steps_per_s({"perception": "vitlr", "observation": {"type": "camera"},
-                                                              "time_limit_s": 60.0}, max(steps // 20, 30), seed), 1)
+        out["camera_vitlr_steps_per_s"] = round(
+            _steps_per_s(
+                {"perception": "vitlr3", "observation": {"type": "camera"}, "time_limit_s": 60.0},
+                max(steps // 20, 30),
+                seed,
+            ),
+            1,
+        )
     except TlsimError as err:
         out["camera_vitlr_steps_per_s"] = None
         out["camera_vitlr_unavailable"] = str(err)

@@ -18,8 +18,10 @@ from tlsim.traffic.session import SessionConfig, TrafficSession
 
 def _measure(scene, hdmap, renderer: str, frames: int, seed: int) -> tuple[str, float, dict]:
     stages = {"render_ms": 0.0, "isp_ms": 0.0}
-    with TrafficSession(scene, SessionConfig(seed=seed)) as session, \
-            Renderer(hdmap, scene.spec.conditions, scene.spec.occluders, seed=seed, renderer=renderer) as rend:
+    with (
+        TrafficSession(scene, SessionConfig(seed=seed)) as session,
+        Renderer(hdmap, scene.spec.conditions, scene.spec.occluders, seed=seed, renderer=renderer) as rend,
+    ):
         while session.time_s < 60.0:
             session.step()
         backend_capture, isp_process = rend.backend.capture, rend.isp.process
@@ -30,6 +32,7 @@ def _measure(scene, hdmap, renderer: str, frames: int, seed: int) -> tuple[str, 
                 out = fn(*a, **k)
                 stages[key] += time.perf_counter() - t
                 return out
+
             return wrapper
 
         rend.backend.capture = timed(backend_capture, "render_ms")
@@ -57,6 +60,13 @@ def bench_render(frames: int = 100, seed: int = 0) -> dict:
     hdmap = HDMap.from_scene(scene)
     name, fps, stages = _measure(scene, hdmap, "auto", frames, seed)
     tiny_name, tiny_fps, tiny_stages = _measure(scene, hdmap, "tiny", max(20, frames // 3), seed)
-    return {"renderer": name, "width": 640, "height": 384, "frames_per_s": round(fps, 2), "stages": stages,
-            "baseline": {"renderer": tiny_name, "frames_per_s": round(tiny_fps, 2), "stages": tiny_stages},
-            "speedup_vs_tiny": round(fps / tiny_fps, 2), "frames": frames}
+    return {
+        "renderer": name,
+        "width": 640,
+        "height": 384,
+        "frames_per_s": round(fps, 2),
+        "stages": stages,
+        "baseline": {"renderer": tiny_name, "frames_per_s": round(tiny_fps, 2), "stages": tiny_stages},
+        "speedup_vs_tiny": round(fps / tiny_fps, 2),
+        "frames": frames,
+    }

@@ -1,4 +1,4 @@
-"""``python -m tlsim.envs.fit_noise``: fit the noisy-oracle parameters from closed-loop runs.
+"""``python -m tlsim.envs.fit_noise``: fit the ``noisy`` perception's parameters from closed-loop runs.
 
 It runs seeded cross4 episodes with the stop_line agent on a recognizer, records the selector's
 output against the true ego-lane state every frame within range, and fits per distance bin the
@@ -12,41 +12,52 @@ from __future__ import annotations
 import argparse
 import datetime
 import sys
-from dataclasses import replace
 
 import numpy as np
 
-from tlsim.envs.noise_model import DEFAULT_PARAMS, N_STATES, NoisyOracleParams
 from tlsim.errors import TlsimError
-from tlsim.signals import SignalState
+from tlsim.fsutil import atomic_write_text
+from tlsim.loop import SELECTOR_RANGE_M, EgoOverride, EpisodeSpec, Resources, build
+from tlsim.loop.names import canonical_perception, uses_backend
+from tlsim.recognition.noise_model import DEFAULT_PARAMS, N_STATES, NoisyOracleParams
 
 BIN_EDGES_M = (0.0, 20.0, 50.0, 80.0, 120.0)
 
 
-def fit(perception: str = "oracle", backend: str = "rknn", seeds=(0, 1, 2, 3), departs=(20.0, 60.0), duration_s: float = 45.0) -> NoisyOracleParams:
-    from tlsim.hdmap.map import HDMap
-    from tlsim.loop import SELECTOR_RANGE_M, ClosedLoop
-    from tlsim.planning import load_agent
-    from tlsim.recognition.factory import make_recognizer
-    from tlsim.scenes import load_scene
-
-    scene = load_scene("cross4")
-    hdmap = HDMap.from_scene(scene)
+def fit(
+    perception: str = "gt-boxes",
+    backend: str = "rknn",
+    seeds=(0, 1, 2, 3),
+    departs=(20.0, 60.0),
+    duration_s: float = 45.0,
+) -> NoisyOracleParams:
+    resources = Resources()
     counts = np.zeros((len(BIN_EDGES_M) - 1, N_STATES, N_STATES))
     stay = repeat = 0
     lags = []
     frames = 0
     for seed in seeds:
         for depart in departs:
-            ego = replace(scene.spec.ego, depart_s=depart)
-            loop = ClosedLoop(scene, hdmap, load_agent("stop_line"), make_recognizer(perception, backend), seed=seed,
-                              duration_s=duration_s, ego=ego)
-            recs = [r for r in loop.run().records if r.true_state is not None and r.stop_distance_m is not None
-                    and r.stop_distance_m <= SELECTOR_RANGE_M]
+            spec = EpisodeSpec(
+                scene="cross4",
+                agent="stop_line",
+                perception=perception,
+                backend=backend,
+                seed=seed,
+                duration_s=duration_s,
+                ego=EgoOverride(depart_s=depart),
+            )
+            recs = [
+                r
+                for r in build(spec, resources=resources).run().records
+                if r.true_state is not None and r.stop_distance_m is not None and r.stop_distance_m <= SELECTOR_RANGE_M
+            ]
             frames += len(recs)
             change_t = None
             for prev, r in zip([None] + recs[:-1], recs):
-                k = int(np.clip(np.searchsorted(BIN_EDGES_M, r.stop_distance_m, side="right") - 1, 0, len(BIN_EDGES_M) - 2))
+                k = int(
+                    np.clip(np.searchsorted(BIN_EDGES_M, r.stop_distance_m, side="right") - 1, 0, len(BIN_EDGES_M) - 2)
+                )
                 counts[k, int(r.true_state), int(r.selected.state)] += 1
                 if prev is None:
                     continue
@@ -75,9 +86,14 @@ def fit(perception: str = "oracle", backend: str = "rknn", seeds=(0, 1, 2, 3), d
     latency = float(np.median(lags)) if lags else 0.0
     provenance = {
         "command": f"python -m tlsim.envs.fit_noise --perception {perception} --backend {backend}",
-        "perception": perception, "backend": backend if perception != "oracle" else None,
-        "scene": "cross4", "seeds": list(seeds), "departs_s": list(departs), "duration_s": duration_s,
-        "frames": int(frames), "date": datetime.date.today().isoformat(),
+        "perception": perception,
+        "backend": backend if uses_backend(perception) else None,
+        "scene": "cross4",
+        "seeds": list(seeds),
+        "departs_s": list(departs),
+        "duration_s": duration_s,
+        "frames": int(frames),
+        "date": datetime.date.today().isoformat(),
         "counts": counts.astype(int).tolist(),
         "note": "rows never observed default to the identity",
     }
@@ -86,19 +102,19 @@ def fit(perception: str = "oracle", backend: str = "rknn", seeds=(0, 1, 2, 3), d
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tlsim.envs.fit_noise", description=__doc__)
-    parser.add_argument("--perception", default="oracle")
+    parser.add_argument("--perception", default="gt-boxes", help="a camera perception (gt-boxes, vitlr1/3/5)")
     parser.add_argument("--backend", default="rknn")
     parser.add_argument("--out", default=str(DEFAULT_PARAMS))
     args = parser.parse_args(argv)
-    from tlsim.fsutil import atomic_write_text
-
     try:
-        params = fit(args.perception, args.backend)
+        params = fit(canonical_perception(args.perception, "cli", "--perception"), args.backend)
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     atomic_write_text(args.out, params.to_json() + "\n")
-    print(f"wrote {args.out}: {params.provenance['frames']} frames, rho={params.rho:.3f}, latency={params.latency_s:.3f} s")
+    print(
+        f"wrote {args.out}: {params.provenance['frames']} frames, rho={params.rho:.3f}, latency={params.latency_s:.3f} s"
+    )
     return 0
 
 

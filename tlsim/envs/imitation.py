@@ -50,9 +50,13 @@ class Demonstrations:
     def extend(self, other: "Demonstrations") -> "Demonstrations":
         if not len(self.actions):
             return other
-        return Demonstrations(np.concatenate([self.obs, other.obs]), np.concatenate([self.actions, other.actions]),
-                              np.concatenate([self.returns, other.returns]), np.concatenate([self.driver, other.driver]),
-                              self.episodes + other.episodes)
+        return Demonstrations(
+            np.concatenate([self.obs, other.obs]),
+            np.concatenate([self.actions, other.actions]),
+            np.concatenate([self.returns, other.returns]),
+            np.concatenate([self.driver, other.driver]),
+            self.episodes + other.episodes,
+        )
 
 
 def discounted(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -65,8 +69,14 @@ def discounted(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def collect(make_env: Callable[[int], "object"], expert, episodes: list[tuple[int, int]], gamma: float,
-            learner: Optional[Callable[[np.ndarray], float]] = None, round_index: int = 0) -> Demonstrations:
+def collect(
+    make_env: Callable[[int], "object"],
+    expert,
+    episodes: list[tuple[int, int]],
+    gamma: float,
+    learner: Optional[Callable[[np.ndarray], float]] = None,
+    round_index: int = 0,
+) -> Demonstrations:
     """Drive ``episodes`` and record expert labels.
 
     Args:
@@ -98,32 +108,62 @@ def collect(make_env: Callable[[int], "object"], expert, episodes: list[tuple[in
                 done = term or trunc
             ret_l.append(discounted(np.asarray(rewards), gamma))
             judge = info.get("judge", {})
-            epis.append({"round": round_index, "rank": rank, "seed": seed, "steps": len(rewards),
-                         "return": float(np.sum(rewards)), **{k: judge.get(k) for k in (
-                             "red_violations", "amber_violations", "stopped_correctly", "false_stops", "collisions",
-                             "score")}})
+            epis.append(
+                {
+                    "round": round_index,
+                    "rank": rank,
+                    "seed": seed,
+                    "steps": len(rewards),
+                    "return": float(np.sum(rewards)),
+                    **{
+                        k: judge.get(k)
+                        for k in (
+                            "red_violations",
+                            "amber_violations",
+                            "stopped_correctly",
+                            "false_stops",
+                            "collisions",
+                            "score",
+                        )
+                    },
+                }
+            )
     finally:
         if env is not None:
             env.close()
     n = len(act_l)
-    return Demonstrations(np.stack(obs_l).astype(np.float32) if n else np.zeros((0, 0), np.float32),
-                          np.asarray(act_l, np.float32), np.concatenate(ret_l) if ret_l else np.zeros(0, np.float32),
-                          np.full(n, round_index, np.int64), epis)
+    return Demonstrations(
+        np.stack(obs_l).astype(np.float32) if n else np.zeros((0, 0), np.float32),
+        np.asarray(act_l, np.float32),
+        np.concatenate(ret_l) if ret_l else np.zeros(0, np.float32),
+        np.full(n, round_index, np.int64),
+        epis,
+    )
 
 
-def fit_policy(policy, demos: Demonstrations, epochs: int = 30, batch: int = 256, lr: float = 1e-3, seed: int = 0,
-               value_from_round: Optional[int] = None) -> dict:
+def fit_policy(
+    policy,
+    demos: Demonstrations,
+    epochs: int = 30,
+    batch: int = 256,
+    lr: float = 1e-3,
+    seed: int = 0,
+    value_from_round: Optional[int] = None,
+) -> dict:
     """Fit an SB3 ``ActorCriticPolicy`` in place: the actor's mean to the expert's unit actions (MSE),
     and the critic to the recorded returns (MSE, on the samples driven in rounds >= ``value_from_round``;
     None skips the critic). Returns the first and last epoch's losses."""
-    import torch
+    import torch  # lazy: torch takes seconds to import; collecting demonstrations does not need it
 
     gen = torch.Generator().manual_seed(seed)
     x = torch.as_tensor(demos.obs)
     y = torch.as_tensor(demos.actions).reshape(-1, 1)
     g = torch.as_tensor(demos.returns).reshape(-1, 1)
-    use_v = torch.zeros(len(y), dtype=torch.bool) if value_from_round is None else \
-        torch.as_tensor(demos.driver >= value_from_round)
+    use_v = (
+        torch.zeros(len(y), dtype=torch.bool)
+        if value_from_round is None
+        else torch.as_tensor(demos.driver >= value_from_round)
+    )
     actor = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
     critic = [*policy.mlp_extractor.value_net.parameters(), *policy.value_net.parameters()]
     opt = torch.optim.Adam(actor + (critic if value_from_round is not None else []), lr=lr)
@@ -133,7 +173,7 @@ def fit_policy(policy, demos: Demonstrations, epochs: int = 30, batch: int = 256
         perm = torch.randperm(len(y), generator=gen)
         tot_a = tot_v = 0.0
         for i in range(0, len(y), batch):
-            idx = perm[i:i + batch]
+            idx = perm[i : i + batch]
             feats = policy.extract_features(x[idx])
             pi_lat, vf_lat = policy.mlp_extractor(feats)
             loss_a = torch.nn.functional.mse_loss(policy.action_net(pi_lat), y[idx])
@@ -155,10 +195,11 @@ def fit_policy(policy, demos: Demonstrations, epochs: int = 30, batch: int = 256
 
 def actor_fn(policy) -> Callable[[np.ndarray], float]:
     """The deterministic actor of an SB3 policy as ``features -> unit action``."""
-    import torch
+    import torch  # lazy: as in fit_policy
 
     def act(obs: np.ndarray) -> float:
         with torch.no_grad():
             t = torch.as_tensor(np.asarray(obs, np.float32)).reshape(1, -1)
             return float(policy.action_net(policy.mlp_extractor.forward_actor(policy.extract_features(t)))[0, 0])
+
     return act

@@ -12,6 +12,7 @@ no pickle, and no stable-baselines3 needed to drive.
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 from typing import Optional
@@ -19,7 +20,9 @@ from typing import Optional
 import gymnasium as gym
 import numpy as np
 
+from tlsim.envs.traffic_light import state_observation
 from tlsim.errors import ConfigError
+from tlsim.fsutil import atomic_write_bytes, atomic_write_text
 
 #: Bump when :func:`features` changes: a policy trained on other features is refused.
 FEATURES_VERSION = 1
@@ -27,9 +30,25 @@ FEATURES_VERSION = 1
 ACCEL_LOW, ACCEL_HIGH = -6.0, 3.0
 #: Stop margin the required-deceleration feature aims for [m] (the stop-line planner's).
 STOP_MARGIN_M = 1.5
-FEATURE_NAMES = ("speed", "acceleration", "has_stop", "stop_distance", "required_decel", "red", "yellow", "red_yellow",
-                 "green", "off", "unknown", "signal_confidence", "signal_age", "has_leader", "leader_gap", "leader_speed",
-                 "speed_limit")
+FEATURE_NAMES = (
+    "speed",
+    "acceleration",
+    "has_stop",
+    "stop_distance",
+    "required_decel",
+    "red",
+    "yellow",
+    "red_yellow",
+    "green",
+    "off",
+    "unknown",
+    "signal_confidence",
+    "signal_age",
+    "has_leader",
+    "leader_gap",
+    "leader_speed",
+    "speed_limit",
+)
 
 
 def features(state: dict) -> np.ndarray:
@@ -48,11 +67,20 @@ def features(state: dict) -> np.ndarray:
     need = min(v * v / (2.0 * max(room, 0.25)), 12.0) if has_stop and d > -0.5 else 0.0
     gap = float(state["leader_gap"][0])
     has_leader = gap < 999.0
-    out = [v / 15.0, float(state["acceleration"][0]) / 3.0, float(has_stop), np.clip(d, -10.0, 150.0) / 50.0 if has_stop else 3.0,
-           need / 6.0, *(float(x) for x in state["signal"]), float(state["signal_confidence"][0]),
-           min(float(state["signal_age"][0]), 10.0) / 10.0, float(has_leader),
-           min(gap, 150.0) / 50.0 if has_leader else 3.0, float(state["leader_speed"][0]) / 15.0,
-           float(state["speed_limit"][0]) / 15.0]
+    out = [
+        v / 15.0,
+        float(state["acceleration"][0]) / 3.0,
+        float(has_stop),
+        np.clip(d, -10.0, 150.0) / 50.0 if has_stop else 3.0,
+        need / 6.0,
+        *(float(x) for x in state["signal"]),
+        float(state["signal_confidence"][0]),
+        min(float(state["signal_age"][0]), 10.0) / 10.0,
+        float(has_leader),
+        min(gap, 150.0) / 50.0 if has_leader else 3.0,
+        float(state["leader_speed"][0]) / 15.0,
+        float(state["speed_limit"][0]) / 15.0,
+    ]
     return np.asarray(out, np.float32)
 
 
@@ -90,7 +118,7 @@ class UnitAction(gym.ActionWrapper):
 
 def _build(hidden: list, activation: str):
     """The actor network: Linear/activation layers, then a linear head to the action mean."""
-    import torch
+    import torch  # lazy: torch takes seconds to import; only a process that trains or drives a policy needs it
 
     act = {"Tanh": torch.nn.Tanh, "ReLU": torch.nn.ReLU}[activation]
     sizes = [len(FEATURE_NAMES), *hidden, 1]
@@ -105,11 +133,7 @@ def _build(hidden: list, activation: str):
 def export_policy(model, out_dir: Path, extra: Optional[dict] = None) -> Path:
     """Write the deterministic actor of an SB3 PPO ``MlpPolicy`` as ``policy.pt`` (state_dict) and
     ``policy.json`` (atomic writes)."""
-    import io
-
-    import torch
-
-    from tlsim.fsutil import atomic_write_bytes, atomic_write_text
+    import torch  # lazy: torch takes seconds to import; only a process that trains or drives a policy needs it
 
     src = [*model.policy.mlp_extractor.policy_net, model.policy.action_net]
     hidden = [m.out_features for m in src if isinstance(m, torch.nn.Linear)][:-1]
@@ -122,8 +146,14 @@ def export_policy(model, out_dir: Path, extra: Optional[dict] = None) -> Path:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(out_dir / "policy.pt", buf.getvalue())
-    spec = {"features_version": FEATURES_VERSION, "features": list(FEATURE_NAMES), "hidden": hidden,
-            "activation": activation, "action": {"unit": [-1.0, 1.0], "accel_mps2": [ACCEL_LOW, ACCEL_HIGH]}, **(extra or {})}
+    spec = {
+        "features_version": FEATURES_VERSION,
+        "features": list(FEATURE_NAMES),
+        "hidden": hidden,
+        "activation": activation,
+        "action": {"unit": [-1.0, 1.0], "accel_mps2": [ACCEL_LOW, ACCEL_HIGH]},
+        **(extra or {}),
+    }
     atomic_write_text(out_dir / "policy.json", json.dumps(spec, indent=1))
     return out_dir / "policy.pt"
 
@@ -132,7 +162,7 @@ class MlpPolicy:
     """A loaded policy: :func:`features` in, unit action out (deterministic: the Gaussian's mean)."""
 
     def __init__(self, path: Path) -> None:
-        import torch
+        import torch  # lazy: torch takes seconds to import; only a process that trains or drives a policy needs it
 
         path = Path(path)
         spec_file, weights = path / "policy.json", path / "policy.pt"
@@ -143,13 +173,15 @@ class MlpPolicy:
             self.net = _build(spec["hidden"], spec["activation"])
             self.net.load_state_dict(torch.load(weights, map_location="cpu", weights_only=True))
         except (OSError, ValueError, KeyError, RuntimeError, json.JSONDecodeError) as err:
-            raise ConfigError(f"PPO policy {path}: {type(err).__name__}: {err}",
-                              "train one with `python agents/train_ppo.py --out DIR` or pass policy=DIR") from None
+            raise ConfigError(
+                f"PPO policy {path}: {type(err).__name__}: {err}",
+                "train one with `python agents/train_ppo.py --out DIR` or pass policy=DIR",
+            ) from None
         self.spec = spec
         self.path = path
 
     def __call__(self, x: np.ndarray) -> float:
-        import torch
+        import torch  # lazy: as in __init__ (already loaded there)
 
         with torch.no_grad():
             return float(self.net(torch.as_tensor(x, dtype=torch.float32).reshape(1, -1))[0, 0])
@@ -168,8 +200,6 @@ class PolicyAgent:
         self._t0 = None
 
     def act(self, obs) -> float:
-        from tlsim.envs.traffic_light import state_observation
-
         if self._t0 is None:
             self._t0 = obs.t_s
         return to_acceleration(self.policy(features(state_observation(obs, self._t0))))

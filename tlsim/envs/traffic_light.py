@@ -2,13 +2,16 @@
 
 ## Description
 The ego drives its route through a SUMO-simulated, signal-controlled scene (default cross4)
-while an agent commands its longitudinal acceleration. Perception of the ego-lane signal comes
-from ``oracle`` (the true state; no rendering, fastest), ``noisy-oracle`` (a seeded error model
--- confusion per distance bin, dropouts, stickiness, latency -- fitted from closed-loop selector
-output and shipped in ``tlsim/envs/data/noisy_oracle.json`` with its provenance; no rendering) or
-``vitlr`` (camera, ViTLR and the HD-map selector: the full stack, once deployed). Frames are
-rendered only for ``camera`` observations, ``vitlr`` or ``render_mode="rgb_array"``.
-Scoring is the same judge as ``python -m tlsim.run``.
+while an agent commands its longitudinal acceleration. Perception of the ego-lane signal uses
+the names of ``tlsim.run --perception`` (:mod:`tlsim.loop.names`): ``truth`` (the true state;
+no rendering, fastest), ``noisy`` (a seeded error model -- confusion per distance bin, dropouts,
+stickiness, latency -- fitted from closed-loop selector output and shipped in
+``tlsim/recognition/data/noisy_oracle.json`` with its provenance; no rendering), ``none`` (the
+planner sees UNKNOWN), ``gt-boxes`` (camera, ground-truth boxes, the HD-map selector),
+``vitlr1/3/5`` (camera, ViTLR and the selector: the full stack) or a path to a recognizer ``.py``.
+Frames are rendered for camera perceptions, ``camera`` observations or ``render_mode="rgb_array"``.
+Each reset builds its episode with :func:`tlsim.loop.build` from :meth:`TrafficLightEnv.episode_spec`;
+scoring is the same judge as ``python -m tlsim.run``.
 
 ## Action space
 ``continuous`` (default): ``Box([-6], [3])`` longitudinal acceleration [m/s^2]. A finite value
@@ -73,9 +76,11 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 | ``observation.type`` | ``"state"`` | ``"state"`` or ``"camera"`` |
 | ``action.type`` | ``"continuous"`` | ``"continuous"`` or ``"discrete"`` |
 | ``action.accelerations`` | ``[-4, 0, 2]`` | discrete meta-actions [m/s^2] |
-| ``perception`` | ``"noisy-oracle"`` | ``"oracle"``, ``"noisy-oracle"`` or ``"vitlr"`` |
-| ``perception_backend`` | ``"rknn"`` | ViTLR runtime (``rknn``, ``onnx``, ``torch``), ``vitlr`` only |
-| ``noise_params`` | ``None`` | noisy-oracle parameter JSON; ``None``: the shipped fit |
+| ``perception`` | ``"noisy"`` | ``"truth"``, ``"noisy"``, ``"none"``, ``"gt-boxes"``, ``"vitlr1"``, ``"vitlr3"``, ``"vitlr5"`` or a recognizer ``.py`` |
+| ``perception_args`` | ``{}`` | keyword arguments of a recognizer file's ``make_recognizer`` |
+| ``backend`` | ``"rknn"`` | ViTLR runtime (``rknn``, ``onnx``, ``torch``) |
+| ``perception_backend`` | ``None`` | deprecated name of ``backend`` |
+| ``noise_params`` | ``None`` | ``noisy`` parameter JSON; ``None``: the shipped fit |
 | ``reward.progress`` | ``0.05`` | per metre along the route [1/m] |
 | ``reward.comfort`` | ``0.02`` | per m/s^2 of acceleration change |
 | ``reward.red_violation`` | ``10.0`` | per red-light violation |
@@ -92,26 +97,36 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 ``render()`` returns the ``tlsim.run`` overlay frame (camera with detections, map crosses and
 circles, selected vs true state, and the top-down panel). One SUMO simulation per process:
 vectorise with ``gymnasium.vector.AsyncVectorEnv`` (or SB3's ``SubprocVecEnv``).
-Determinism: the episode seed drives SUMO, the ego route, the noisy oracle and localization;
-the same seed gives the same observations and rewards.
+Determinism: the episode seed drives SUMO, the ego route, the noisy model and localization;
+the same seed gives the same observations and rewards. Scenes, maps and recognizers are built
+once per env and reused across resets (a recognizer is reset each episode).
 
 ## Version history
 * v0: first release. Revised before any tagged release (same id): ``ego_depart_s``; the noisy
   oracle's draws follow the episode seed (they repeated one stream every episode);
   ``last_observation`` and :func:`state_observation`; ``reward.speeding`` (default 0: rewards unchanged).
+  tlsim v0.2 (same id, same observations and rewards): perception names shared with ``tlsim.run``
+  (``oracle`` -> ``truth``, ``noisy-oracle`` -> ``noisy``, ``vitlr`` -> ``vitlr3``; the old names print a
+  deprecation line until v0.3), every perception available (``none``, ``gt-boxes``, ``vitlr1/5``,
+  recognizer files with ``perception_args``), ``backend`` (was ``perception_backend``), recognizers
+  kept across resets.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-from typing import Any, Optional
+from typing import Optional
 
+import cv2
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from tlsim.errors import ConfigError, TlsimError
+from tlsim.loop import EgoOverride, EpisodeSpec, ExternalAgent, Resources, build
+from tlsim.loop.names import canonical_perception, check_backend, deprecated
+from tlsim.loop.recorder import compose_frame
 from tlsim.signals import SignalState
 
 NONE_DISTANCE_M = 1000.0
@@ -122,24 +137,14 @@ def _merge(base: dict, override: dict, path: str = "") -> dict:
     for key, value in (override or {}).items():
         full = f"{path}{key}"
         if key not in base:
-            raise ConfigError(f"TrafficLight-v0 config: unknown key '{full}'", f"valid keys here are: {', '.join(base)}")
+            raise ConfigError(
+                f"TrafficLight-v0 config: unknown key '{full}'", f"valid keys here are: {', '.join(base)}"
+            )
         if isinstance(base[key], dict) and base[key] and isinstance(value, dict):
             out[key] = _merge(base[key], value, full + ".")
         else:
             out[key] = value
     return out
-
-
-class _Passive:
-    """Stands in for an agent: the env feeds the actions."""
-
-    name, wants_ground_truth = "env", False
-
-    def reset(self) -> None:
-        pass
-
-    def act(self, obs) -> float:  # pragma: no cover - the env calls loop.apply directly
-        return 0.0
 
 
 class TrafficLightEnv(gym.Env):
@@ -157,12 +162,20 @@ class TrafficLightEnv(gym.Env):
             raise ConfigError(f"observation.type {c['observation']['type']!r} is unknown", "use 'state' or 'camera'")
         if c["action"]["type"] not in ("continuous", "discrete"):
             raise ConfigError(f"action.type {c['action']['type']!r} is unknown", "use 'continuous' or 'discrete'")
-        if c["perception"] not in ("oracle", "noisy-oracle", "vitlr"):
-            raise ConfigError(f"perception {c['perception']!r} is unknown", "use 'oracle', 'noisy-oracle' or 'vitlr'")
+        c["perception"] = canonical_perception(c["perception"], "env", "TrafficLight-v0 config 'perception'")
+        if c["perception_backend"] is not None:
+            deprecated("config key 'perception_backend'", "'backend'", "TrafficLight-v0")
+            c["backend"] = c["perception_backend"]
+        check_backend(c["backend"], "TrafficLight-v0 config 'backend'")
+        if c["ego"] not in ("scene", "random"):
+            raise ConfigError(f"ego {c['ego']!r} is unknown", "use 'scene' or 'random'")
         d = c["ego_depart_s"]
-        if not (isinstance(d, (int, float)) and d >= 0) and not (isinstance(d, (list, tuple)) and len(d) == 2
-                                                                and 0 <= float(d[0]) <= float(d[1])):
-            raise ConfigError(f"ego_depart_s {d!r} is not a time or a [lo, hi] range", "pass seconds >= 0, e.g. 10.0 or [0.0, 100.0]")
+        if not (isinstance(d, (int, float)) and d >= 0) and not (
+            isinstance(d, (list, tuple)) and len(d) == 2 and 0 <= float(d[0]) <= float(d[1])
+        ):
+            raise ConfigError(
+                f"ego_depart_s {d!r} is not a time or a [lo, hi] range", "pass seconds >= 0, e.g. 10.0 or [0.0, 100.0]"
+            )
         if not c["time_limit_s"] > 0:
             raise ConfigError("time_limit_s must be > 0", "set a positive time limit")
         obs = {
@@ -184,7 +197,7 @@ class TrafficLightEnv(gym.Env):
             self.action_space = spaces.Box(-6.0, 3.0, (1,), np.float32)
         else:
             self.action_space = spaces.Discrete(len(c["action"]["accelerations"]))
-        self._scene = self._hdmap = None
+        self._resources = Resources()
         self.loop = None
         self._last_record = None
         self._obs = None
@@ -201,11 +214,22 @@ class TrafficLightEnv(gym.Env):
             "traffic_density": 1.0,
             "observation": {"type": "state"},
             "action": {"type": "continuous", "accelerations": [-4.0, 0.0, 2.0]},
-            "perception": "noisy-oracle",
-            "perception_backend": "rknn",
+            "perception": "noisy",
+            "perception_args": {},
+            "backend": "rknn",
+            "perception_backend": None,
             "noise_params": None,
-            "reward": {"progress": 0.05, "comfort": 0.02, "red_violation": 10.0, "amber_violation": 3.0,
-                       "collision": 10.0, "false_stop": 1.0, "hard_brake": 0.5, "stopped_correctly": 1.0, "speeding": 0.0},
+            "reward": {
+                "progress": 0.05,
+                "comfort": 0.02,
+                "red_violation": 10.0,
+                "amber_violation": 3.0,
+                "collision": 10.0,
+                "false_stop": 1.0,
+                "hard_brake": 0.5,
+                "stopped_correctly": 1.0,
+                "speeding": 0.0,
+            },
             "time_limit_s": 60.0,
             "terminate_on_red": False,
             "renderer": "auto",
@@ -214,46 +238,46 @@ class TrafficLightEnv(gym.Env):
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        from dataclasses import replace
-
-        from tlsim.hdmap.map import HDMap
-        from tlsim.hdmap.routes import auto_ego_route
-        from tlsim.loop import ClosedLoop
-        from tlsim.scenes import load_scene
-
         c = self.config
-        if self._scene is None:
-            scene = load_scene(c["scene"])
-            scene = replace(scene, spec=replace(scene.spec, traffic=replace(scene.spec.traffic, scale=float(c["traffic_density"]))))
-            self._scene, self._hdmap = scene, HDMap.from_scene(scene)
-        ep_seed = seed if seed is not None else (c["seed"] if c["seed"] is not None else int(self.np_random.integers(2**31 - 1)))
-        if c["ego"] not in ("scene", "random"):
-            raise ConfigError(f"ego {c['ego']!r} is unknown", "use 'scene' or 'random'")
-        ego = None if c["ego"] == "scene" else auto_ego_route(self._hdmap, ep_seed, approach_m=220.0,
-                                                              depart_s=self._depart_s(ep_seed))
-        recognizer, signal_model = self._perception()
-        if signal_model is not None:
-            # The error model's draws follow the episode seed: one seed drives all the noise.
-            signal_model.reset(np.random.default_rng([ep_seed, 104723]))
-        render = c["observation"]["type"] == "camera" or recognizer is not None or self.render_mode == "rgb_array"
+        ep_seed = (
+            seed
+            if seed is not None
+            else (c["seed"] if c["seed"] is not None else int(self.np_random.integers(2**31 - 1)))
+        )
         if self.loop is not None:
             self.loop.close()
-        self.loop = ClosedLoop(self._scene, self._hdmap, _Passive(), recognizer, seed=ep_seed, duration_s=c["time_limit_s"],
-                               renderer=c["renderer"], ego=ego, signal_model=signal_model, render=render)
-        if c["conditions"]:
-            from tlsim.render.presets import load_conditions
-
-            heading = self._hdmap.lanes[self.loop.ego_spec.start_lane].heading_at_end()
-            self.loop.conditions = load_conditions(c["conditions"], self._scene.spec.conditions, heading)
+        self.loop = build(self.episode_spec(ep_seed), agent=ExternalAgent(), resources=self._resources)
         self.loop.reset()
-        self._t0 = self.loop.session.time_s
+        self._t0 = self.loop.time_s
         self._progress = 0.0
         self._last_accel = 0.0
         self._obs = self.loop.observe()
         return self._observation(self._obs), {"seed": ep_seed, "route": list(self.loop.route)}
 
+    def episode_spec(self, ep_seed: int) -> EpisodeSpec:
+        """The episode of ``reset(seed=ep_seed)``: the config as an :class:`~tlsim.loop.EpisodeSpec`."""
+        c = self.config
+        random_ego = c["ego"] == "random"
+        return EpisodeSpec(
+            scene=c["scene"],
+            agent=None,
+            perception=c["perception"],
+            perception_args=c["perception_args"],
+            backend=c["backend"],
+            noise_params=c["noise_params"],
+            conditions=c["conditions"] or None,
+            seed=ep_seed,
+            duration_s=c["time_limit_s"],
+            renderer=c["renderer"],
+            traffic_scale=float(c["traffic_density"]),
+            ego_source=c["ego"],
+            ego_approach_m=220.0,
+            ego=EgoOverride(depart_s=self._depart_s(ep_seed)) if random_ego else EgoOverride(),
+            frames=c["observation"]["type"] == "camera" or self.render_mode == "rgb_array",
+        )
+
     def step(self, action):
-        if self.loop is None or self.loop.session is None:
+        if self.loop is None or self.loop.closed:
             raise TlsimError("step() called before reset() (or after a failure)", "call env.reset() first")
         accel = self._accel(action)
         c = self.config
@@ -263,24 +287,32 @@ class TrafficLightEnv(gym.Env):
             self.loop.close()
             raise
         self._last_record = rec
-        progress = max(0.0, self.loop.ego.front_s_m - self.loop.start_s)
+        progress = self.loop.progress_m
         w = c["reward"]
-        rewards = {"progress": w["progress"] * (progress - self._progress),
-                   "comfort": -w["comfort"] * abs(rec.accel_mps2 - self._last_accel),
-                   "speeding": -w["speeding"] * max(0.0, rec.speed_mps - self._obs.speed_limit_mps)}
+        rewards = {
+            "progress": w["progress"] * (progress - self._progress),
+            "comfort": -w["comfort"] * abs(rec.accel_mps2 - self._last_accel),
+            "speeding": -w["speeding"] * max(0.0, rec.speed_mps - self._obs.speed_limit_mps),
+        }
         self._progress, self._last_accel = progress, rec.accel_mps2
         kinds = [e.kind for e in rec.events]
         for kind in ("red_violation", "amber_violation", "collision", "false_stop", "hard_brake"):
             rewards[kind] = -w[kind] * kinds.count(kind)
         rewards["stopped_correctly"] = w["stopped_correctly"] * kinds.count("stopped_correctly")
         reward = float(sum(rewards.values()))
-        terminated = bool(self.loop.ego.finished or self.loop.session.ego_arrived or "collision" in kinds
-                          or (c["terminate_on_red"] and "red_violation" in kinds))
-        truncated = bool(not terminated and self.loop.session.time_s - self._t0 >= c["time_limit_s"] - 1e-9)
+        terminated = bool(
+            self.loop.arrived or "collision" in kinds or (c["terminate_on_red"] and "red_violation" in kinds)
+        )
+        truncated = bool(not terminated and self.loop.time_s - self._t0 >= c["time_limit_s"] - 1e-9)
         if not (terminated or truncated):
             self._obs = self.loop.observe()
-        info = {"rewards": rewards, "events": [e.to_dict() for e in rec.events], "judge": self.loop.judge.summary(),
-                "true_state": None if rec.true_state is None else rec.true_state.name, "t_s": rec.t_s}
+        info = {
+            "rewards": rewards,
+            "events": [e.to_dict() for e in rec.events],
+            "judge": self.loop.judge_summary(),
+            "true_state": None if rec.true_state is None else rec.true_state.name,
+            "t_s": rec.t_s,
+        }
         return self._observation(self._obs), reward, terminated, truncated, info
 
     @property
@@ -295,17 +327,12 @@ class TrafficLightEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        import cv2
-
-        from tlsim.viz.overlay import camera_overlay, topdown_panel
-
         rec = self._last_record
         frame = self.loop.last_frame if self.loop is not None else None
         if rec is None or frame is None:
             return np.zeros((384, 640 + 260, 3), np.uint8)
-        cam = camera_overlay(frame.image, rec)
-        panel = topdown_panel(self._hdmap, rec, rec.vehicles or [], rec.tls_states or {}, cam.shape[0])
-        return cv2.cvtColor(np.hstack([cam, panel]), cv2.COLOR_BGR2RGB)
+        # The latest frame under the latest applied step's detections and state.
+        return cv2.cvtColor(compose_frame(self.loop.hdmap, rec, image=frame.image), cv2.COLOR_BGR2RGB)
 
     def close(self) -> None:
         if self.loop is not None:
@@ -313,21 +340,6 @@ class TrafficLightEnv(gym.Env):
             self.loop = None
 
     # ------------------------------------------------------------------ helpers
-    def _perception(self):
-        c = self.config
-        if c["perception"] == "oracle":
-            from tlsim.envs.noise_model import TrueState
-
-            return None, TrueState()
-        if c["perception"] == "noisy-oracle":
-            from tlsim.envs.noise_model import NoisyOracle, NoisyOracleParams
-
-            params = NoisyOracleParams.load(c["noise_params"]) if c["noise_params"] else None
-            return None, NoisyOracle(params)
-        from tlsim.recognition.factory import make_recognizer
-
-        return make_recognizer("vitlr3", c["perception_backend"]), None
-
     def _depart_s(self, ep_seed: int) -> float:
         """The random ego's departure time [s]: fixed, or drawn from ``[lo, hi]`` with the episode seed.
 
@@ -355,7 +367,9 @@ class TrafficLightEnv(gym.Env):
         except (TypeError, ValueError):
             a = np.array([np.nan, np.nan])  # not numeric: reported below like any other bad action
         if a.shape != (1,) or not np.isfinite(a[0]):
-            raise TlsimError(f"action {action!r} is not one finite acceleration", "pass a finite float in [-6, 3] m/s^2")
+            raise TlsimError(
+                f"action {action!r} is not one finite acceleration", "pass a finite float in [-6, 3] m/s^2"
+            )
         return float(np.clip(a[0], -6.0, 3.0))
 
     def _observation(self, o) -> dict:
@@ -384,13 +398,16 @@ def state_observation(o, t0_s: float, image: Optional[np.ndarray] = None) -> dic
         return np.array([min(max(float(v), lo), hi)], np.float32)
 
     out = {
-        "speed": box(o.speed_mps, 0, 40), "acceleration": box(o.accel_mps2, -10, 10),
+        "speed": box(o.speed_mps, 0, 40),
+        "acceleration": box(o.accel_mps2, -10, 10),
         "stop_distance": box(NONE_DISTANCE_M if o.stop_distance_m is None else o.stop_distance_m, -50, NONE_DISTANCE_M),
-        "signal": one_hot, "signal_confidence": box(o.signal_confidence, 0, 1),
+        "signal": one_hot,
+        "signal_confidence": box(o.signal_confidence, 0, 1),
         "signal_age": box(100.0 if not math.isfinite(o.signal_age_s) else o.signal_age_s, 0, 100),
         "leader_gap": box(NONE_DISTANCE_M if o.leader_gap_m is None else o.leader_gap_m, 0, NONE_DISTANCE_M),
         "leader_speed": box(0.0 if o.leader_speed_mps is None else o.leader_speed_mps, 0, 40),
-        "speed_limit": box(o.speed_limit_mps, 0, 40), "time": box(max(o.t_s - t0_s, 0.0), 0, 1e5),
+        "speed_limit": box(o.speed_limit_mps, 0, 40),
+        "time": box(max(o.t_s - t0_s, 0.0), 0, 1e5),
     }
     if image is not None:
         out["image"] = image

@@ -14,21 +14,32 @@ import argparse
 import sys
 
 from tlsim.errors import TlsimError
+from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from tlsim.suite.runner import DEFAULT_CASES
-
-    p = argparse.ArgumentParser(prog="python -m tlsim.suite", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m tlsim.suite", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--cases", default=str(DEFAULT_CASES), help="folder of case YAML files (default tests/regression)")
-    p.add_argument("--filter", default="", metavar="EXPR",
-                   help="select cases: words with and/or/not, key:pattern for name, scene, agent, perception, backend, group, tag; "
-                        "'fast' = the fast subset (e.g. \"fast and perception:oracle\")")
+    p.add_argument(
+        "--filter",
+        default="",
+        metavar="EXPR",
+        help="select cases: words with and/or/not, key:pattern for name, scene, agent, perception, backend, group, tag; "
+        "'fast' = the fast subset (e.g. \"fast and perception:oracle\")",
+    )
     p.add_argument("--workers", type=int, default=2, metavar="N", help="parallel worker processes (default 2)")
-    p.add_argument("--backend", default="local", choices=["local", "ray", "inline"],
-                   help="local: a pool of spawned processes; ray: a Ray cluster; inline: this process, one case after another (debugging)")
+    p.add_argument(
+        "--backend",
+        default="local",
+        choices=["local", "ray", "inline"],
+        help="local: a pool of spawned processes; ray: a Ray cluster; inline: this process, one case after another (debugging)",
+    )
     p.add_argument("--ray-address", default=None, help="Ray cluster address (default: start a local Ray)")
-    p.add_argument("--baseline", default=None, help="baseline JSON to compare against (e.g. tests/regression/baseline.json)")
+    p.add_argument(
+        "--baseline", default=None, help="baseline JSON to compare against (e.g. tests/regression/baseline.json)"
+    )
     p.add_argument("--out", default="out/suite", help="output folder (results, reports, artifacts)")
     p.add_argument("--update-baseline", action="store_true", help="write this run's outcomes into --baseline")
     p.add_argument("--fresh", action="store_true", help="ignore finished results in --out and rerun every case")
@@ -38,16 +49,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from tlsim.suite.runner import SuiteOptions, run_suite
-
     try:
         if args.workers < 1:
             raise TlsimError(f"--workers {args.workers} is not positive", "pass --workers 1 or more")
         if args.update_baseline and not args.baseline:
             raise TlsimError("--update-baseline needs --baseline PATH", "add --baseline tests/regression/baseline.json")
-        outcome = run_suite(SuiteOptions(cases=args.cases, filter=args.filter, workers=args.workers, backend=args.backend,
-                                         ray_address=args.ray_address, baseline=args.baseline, out=args.out,
-                                         update_baseline=args.update_baseline, fresh=args.fresh, video_on_failure=not args.no_video))
+        outcome = run_suite(
+            SuiteOptions(
+                cases=args.cases,
+                filter=args.filter,
+                workers=args.workers,
+                backend=args.backend,
+                ray_address=args.ray_address,
+                baseline=args.baseline,
+                out=args.out,
+                update_baseline=args.update_baseline,
+                fresh=args.fresh,
+                video_on_failure=not args.no_video,
+            )
+        )
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -57,8 +77,10 @@ def main(argv: list[str] | None = None) -> int:
     counts = {}
     for r in outcome.results:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
-    print(f"suite: {', '.join(f'{v} {k}' for k, v in sorted(counts.items()))} ({outcome.ran} run, {outcome.resumed} resumed) "
-          f"in {outcome.wall_s:.0f} s; report {args.out}/report.html")
+    print(
+        f"suite: {', '.join(f'{v} {k}' for k, v in sorted(counts.items()))} ({outcome.ran} run, {outcome.resumed} resumed) "
+        f"in {outcome.wall_s:.0f} s; report {args.out}/report.html"
+    )
     for r in outcome.results:
         if r["status"] in ("fail", "error"):
             print(f"{r['status'].upper()} {r['name']}: {'; '.join(r.get('reasons', []))}")

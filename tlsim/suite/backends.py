@@ -8,9 +8,16 @@ by case. The worker is the same function on both backends, so the results are id
 
 from __future__ import annotations
 
+import multiprocessing as mp
+import os
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Optional, Sequence
 
 from tlsim.errors import TlsimError
+from tlsim.suite import worker
 
 OnResult = Callable[[dict], None]
 
@@ -25,9 +32,6 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
     A killed suite (``kill``, a CI timeout) otherwise leaves its spawned workers finishing their
     case for minutes, holding the cores that the next run needs.
     """
-    import os
-    import threading
-    import time
 
     def watch() -> None:
         while True:
@@ -40,28 +44,26 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
 
 def run_inline(cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True) -> None:
     """Run ``cases`` one after another in this process (for debugging and for tests that patch code)."""
-    from tlsim.suite.worker import run_case_file
-
     for _name, path in cases:
-        on_result(run_case_file(path, out, video_on_failure))
+        on_result(worker.run_case_file(path, out, video_on_failure))
 
 
-def run_local(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult,
-              video_on_failure: bool = True) -> None:
+def run_local(
+    cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult, video_on_failure: bool = True
+) -> None:
     """Run ``cases`` (``(name, case_path)`` pairs) in ``workers`` spawned processes."""
-    import multiprocessing as mp
-    import os
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    from tlsim.suite.worker import run_case_file
-
     pending = list(cases)
     while pending:
         # spawn, not fork: a forked child would inherit the parent's libsumo/pybullet state.
-        with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"),
-                                 initializer=_exit_with_parent, initargs=(os.getpid(),)) as pool:
-            futures = {pool.submit(run_case_file, path, out, video_on_failure): (name, path) for name, path in pending}
+        with ProcessPoolExecutor(
+            max_workers=max(1, workers),
+            mp_context=mp.get_context("spawn"),
+            initializer=_exit_with_parent,
+            initargs=(os.getpid(),),
+        ) as pool:
+            futures = {
+                pool.submit(worker.run_case_file, path, out, video_on_failure): (name, path) for name, path in pending
+            }
             done: set = set()
             try:
                 for fut in as_completed(futures):
@@ -88,18 +90,23 @@ def run_local(cases: Sequence[tuple[str, str]], out: str, workers: int, on_resul
         pending = []
 
 
-def run_ray(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult,
-            address: Optional[str] = None, video_on_failure: bool = True) -> None:
+def run_ray(
+    cases: Sequence[tuple[str, str]],
+    out: str,
+    workers: int,
+    on_result: OnResult,
+    address: Optional[str] = None,
+    video_on_failure: bool = True,
+) -> None:
     """Run ``cases`` as Ray tasks, one CPU each; ``address`` names a cluster, else a local Ray is started.
 
     The cluster's workers must see the same repository and ``out`` folder (a shared file system),
     because cases are passed by path and artifacts are written by the workers.
     """
     try:
-        import ray
+        import ray  # lazy: an optional extra that takes about 1 s to import; only --backend ray uses it
     except ImportError:
         raise TlsimError("--backend ray needs Ray installed", "pip install -e '.[ray]' (or make install)") from None
-    from tlsim.suite.worker import run_case_file
 
     started = False
     if not ray.is_initialized():
@@ -107,7 +114,7 @@ def run_ray(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result:
         ray.init(log_to_driver=False, configure_logging=False, **kwargs)
         started = True
     try:
-        task = ray.remote(num_cpus=1, max_retries=0)(run_case_file)
+        task = ray.remote(num_cpus=1, max_retries=0)(worker.run_case_file)
         refs = {task.remote(path, out, video_on_failure): (name, path) for name, path in cases}
         remaining = list(refs)
         while remaining:
@@ -117,7 +124,9 @@ def run_ray(cases: Sequence[tuple[str, str]], out: str, workers: int, on_result:
                 try:
                     result = ray.get(ref)
                 except Exception as err:  # a worker crash or a runner bug: report, go on
-                    result = _crash_result(path, name, f"ray task failed: {type(err).__name__}: {str(err).splitlines()[0]}")
+                    result = _crash_result(
+                        path, name, f"ray task failed: {type(err).__name__}: {str(err).splitlines()[0]}"
+                    )
                 on_result(result)
     finally:
         if started:

@@ -30,7 +30,9 @@ def load_baseline(path: Optional[str | Path]) -> dict:
     try:
         data = json.loads(Path(path).read_text())
     except json.JSONDecodeError as err:
-        raise ConfigError(f"{path}: malformed JSON ({err.msg} at line {err.lineno})", "fix it, or rewrite it with --update-baseline") from None
+        raise ConfigError(
+            f"{path}: malformed JSON ({err.msg} at line {err.lineno})", "fix it, or rewrite it with --update-baseline"
+        ) from None
     if not isinstance(data, dict) or not isinstance(data.get("cases"), dict):
         raise ConfigError(f"{path}: no 'cases' mapping", "rewrite it with --update-baseline")
     return data["cases"]
@@ -44,8 +46,11 @@ CASE_KEYS = ("agent", "perception", "backend", "group")
 def entry(result: dict) -> dict:
     """What the baseline keeps of one result."""
     m = result.get("metrics") or {}
-    return {"status": result["status"], **{k: m.get(k) for k in COUNTS + RECORDED},
-            **{k: result.get(k) for k in CASE_KEYS}}
+    return {
+        "status": result["status"],
+        **{k: m.get(k) for k in COUNTS + RECORDED},
+        **{k: result.get(k) for k in CASE_KEYS},
+    }
 
 
 def write_baseline(path: str | Path, results: list[dict], previous: dict) -> None:
@@ -53,8 +58,13 @@ def write_baseline(path: str | Path, results: list[dict], previous: dict) -> Non
     cases = dict(previous)
     for r in results:
         cases[r["name"]] = entry(r)
-    text = json.dumps({"about": "tlsim regression baseline: python -m tlsim.suite --update-baseline", "cases": dict(sorted(cases.items()))},
-                      indent=1)
+    text = json.dumps(
+        {
+            "about": "tlsim regression baseline: python -m tlsim.suite --update-baseline",
+            "cases": dict(sorted(cases.items())),
+        },
+        indent=1,
+    )
     atomic_write_text(path, text + "\n")
 
 

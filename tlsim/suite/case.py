@@ -7,9 +7,10 @@ is an error naming the key, the file and the closest valid key). Example::
     description: northbound straight, arrives at red
     scene: cross4                      # scene name, path (relative to the case file), game:NAME.sumocfg, netgenerate:grid3
     seed: 0
-    agent: stop_line                   # agents/NAME.py or a path
-    perception: oracle                 # oracle, vitlr1, vitlr3, vitlr5, none
-    backend: rknn                      # ViTLR runtime (ignored by oracle/none)
+    agent: stop_line                   # agents/NAME.py, or a path to an agent .py (relative to the case file)
+    perception: gt-boxes               # none, truth, noisy, gt-boxes, vitlr1, vitlr3, vitlr5, or a recognizer .py
+    perception_args: {}                # make_recognizer(**perception_args) of a recognizer file (relative to the case)
+    backend: rknn                      # ViTLR runtime (ignored without a ViTLR or a recognizer file)
     group: nominal                     # condition group of the matrix report
     fast: true                         # part of the fast subset (``make test``)
     duration_s: 30
@@ -26,39 +27,38 @@ Times are seconds, distances metres.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Literal, Optional, Union
+from typing import Any, Literal, Optional, Union
 
 from tlsim.config import from_dict, load_yaml
 from tlsim.errors import ConfigError
+from tlsim.loop.names import canonical_perception
+from tlsim.loop.spec import EgoOverride
 from tlsim.scenes.schema import LocalizationNoise, Occluder
 
 #: Condition groups of the matrix report (the rows' second key).
 GROUPS = ("nominal", "neighbour", "occlusion", "lighting", "localization", "edge")
 
 #: Metrics an ``expect`` entry may name (counts from the judge, plus score and completion in 0..1).
-METRICS = ("red_violations", "amber_violations", "stopped_correctly", "false_stops", "collisions", "hard_brakes",
-           "score", "route_completion")
+METRICS = (
+    "red_violations",
+    "amber_violations",
+    "stopped_correctly",
+    "false_stops",
+    "collisions",
+    "hard_brakes",
+    "score",
+    "route_completion",
+)
 
 Arrival = Literal["red", "green", "red_to_green", "yellow_inside_dilemma", "yellow_outside_dilemma"]
 
 _EXPECT = re.compile(r"^\s*(==|>=|<=|>|<|!=)?\s*(-?\d+(?:\.\d+)?)\s*$")
-
-
-@dataclass(frozen=True)
-class EgoOverride:
-    """Fields that replace the scene's ego route (``None`` keeps the scene's, or the seeded auto route)."""
-
-    start_lane: Optional[str] = None
-    end_edge: Optional[str] = None
-    via_edges: Optional[tuple[str, ...]] = None
-    depart_s: Optional[float] = None
-    depart_pos_m: Optional[float] = None
-    depart_speed_mps: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -127,7 +127,8 @@ class CaseSpec:
     seed: int = 0
     agent: str = "stop_line"
     agent_args: dict[str, float] = field(default_factory=dict)
-    perception: str = "oracle"
+    perception: str = "gt-boxes"
+    perception_args: dict[str, Any] = field(default_factory=dict)
     backend: str = "rknn"
     group: Literal["nominal", "neighbour", "occlusion", "lighting", "localization", "edge"] = "nominal"
     tags: tuple[str, ...] = ()
@@ -147,8 +148,6 @@ class CaseSpec:
             raise ValueError("duration_s must be > 0")
         for key, value in self.expect.items():
             if key not in METRICS:
-                import difflib
-
                 close = difflib.get_close_matches(key, METRICS, n=1)
                 hint = f" (did you mean '{close[0]}'?)" if close else ""
                 raise ValueError(f"expect: unknown metric '{key}'{hint}; valid: {', '.join(METRICS)}")
@@ -195,6 +194,8 @@ def load_case(path: str | os.PathLike) -> Case:
     path = Path(path)
     data = load_yaml(path)
     spec = from_dict(CaseSpec, data, source=str(path))
+    # Old perception names still load, with a deprecation line; filters and reports see the new one.
+    spec = replace(spec, perception=canonical_perception(spec.perception, "cli", str(path)))
     # The digest covers the files the case pulls in too, so editing a route file reruns the case.
     h = hashlib.sha256(path.read_bytes())
     for rel in spec.extra_routes:
@@ -217,7 +218,9 @@ def load_cases(root: str | os.PathLike) -> list[Case]:
     seen: dict[str, Path] = {}
     for case in cases:
         if case.name in seen:
-            raise ConfigError(f"{case.path}: case name '{case.name}' is also used by {seen[case.name]}",
-                              "give every case a unique name")
+            raise ConfigError(
+                f"{case.path}: case name '{case.name}' is also used by {seen[case.name]}",
+                "give every case a unique name",
+            )
         seen[case.name] = case.path
     return sorted(cases, key=lambda c: c.name)

@@ -1,7 +1,7 @@
 """Reports of a suite run: JUnit XML, ``report.md`` and a static ``report.html``, plus the matrix.
 
 The matrix is the closed-loop counterpart of the ViTLR paper's Table II: agents x perception
-(oracle, vitlr1, vitlr3) rows, condition-group columns; each cell sums red violations (R), amber
+(gt-boxes, vitlr1, vitlr3) rows, condition-group columns; each cell sums red violations (R), amber
 violations (A), correct stops (S) and false stops (F) over the cases that ran in it.
 All links in ``report.html`` are relative to the output folder and only name files that exist.
 """
@@ -9,7 +9,7 @@ All links in ``report.html`` are relative to the output folder and only name fil
 from __future__ import annotations
 
 import html
-import os
+import re
 import xml.etree.ElementTree as ET
 from collections import defaultdict
 from pathlib import Path
@@ -17,7 +17,7 @@ from pathlib import Path
 from tlsim.fsutil import atomic_write_text
 from tlsim.suite.case import GROUPS
 
-MATRIX_PERCEPTIONS = ("oracle", "none", "vitlr1", "vitlr3")
+MATRIX_PERCEPTIONS = ("gt-boxes", "none", "vitlr1", "vitlr3")
 CELL_KEYS = (("red_violations", "R"), ("amber_violations", "A"), ("stopped_correctly", "S"), ("false_stops", "F"))
 
 
@@ -27,8 +27,9 @@ def matrix(results: list[dict]) -> dict:
     ``acc`` lists the selector accuracies of the cell's cases that have one (none without
     perception); the cell shows their mean: where the counts tie, it separates recognizers.
     """
-    cells: dict = defaultdict(lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0,
-                                                           "acc": []}))
+    cells: dict = defaultdict(
+        lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0, "acc": []})
+    )
     for r in results:
         cell = cells[(r.get("agent", "?"), r.get("perception", "?"))][r.get("group", "nominal")]
         if r["status"] == "skipped" or not r.get("metrics"):
@@ -60,14 +61,23 @@ def _cell_text(c: dict | None) -> str:
 
 
 def write_junit(path: Path, results: list[dict]) -> None:
-    suite = ET.Element("testsuite", name="tlsim.regression", tests=str(len(results)),
-                       failures=str(sum(r["status"] == "fail" for r in results)),
-                       errors=str(sum(r["status"] == "error" for r in results)),
-                       skipped=str(sum(r["status"] == "skipped" for r in results)),
-                       time=f"{sum(r.get('wall_s', 0.0) for r in results):.3f}")
+    suite = ET.Element(
+        "testsuite",
+        name="tlsim.regression",
+        tests=str(len(results)),
+        failures=str(sum(r["status"] == "fail" for r in results)),
+        errors=str(sum(r["status"] == "error" for r in results)),
+        skipped=str(sum(r["status"] == "skipped" for r in results)),
+        time=f"{sum(r.get('wall_s', 0.0) for r in results):.3f}",
+    )
     for r in results:
-        tc = ET.SubElement(suite, "testcase", classname=f"tlsim.regression.{r.get('group', 'nominal')}", name=r["name"],
-                           time=f"{r.get('wall_s', 0.0):.3f}")
+        tc = ET.SubElement(
+            suite,
+            "testcase",
+            classname=f"tlsim.regression.{r.get('group', 'nominal')}",
+            name=r["name"],
+            time=f"{r.get('wall_s', 0.0):.3f}",
+        )
         msg = "; ".join(r.get("reasons", []))
         if r["status"] == "fail":
             ET.SubElement(tc, "failure", message=msg).text = msg
@@ -88,27 +98,44 @@ def _metric(r: dict, key: str) -> str:
 
 
 def _events(r: dict) -> list[str]:
-    return [f"{e['kind']}@{e['t_s']:.1f}s" + (f" {e['state']}" if e.get("state") else "")
-            for e in r.get("events", []) if e["kind"] != "hard_brake"]
+    return [
+        f"{e['kind']}@{e['t_s']:.1f}s" + (f" {e['state']}" if e.get("state") else "")
+        for e in r.get("events", [])
+        if e["kind"] != "hard_brake"
+    ]
 
 
 def write_markdown(path: Path, results: list[dict], regressions: list[str], meta: dict) -> None:
-    lines = ["# tlsim regression suite", "",
-             f"{meta['counts']}  ·  wall {meta['wall_s']:.0f} s  ·  backend {meta['backend']}  ·  baseline {meta['baseline'] or 'none'}", ""]
+    lines = [
+        "# tlsim regression suite",
+        "",
+        f"{meta['counts']}  ·  wall {meta['wall_s']:.0f} s  ·  backend {meta['backend']}  ·  baseline {meta['baseline'] or 'none'}",
+        "",
+    ]
     lines += ["## Regressions", ""] + ([f"- {r}" for r in regressions] or ["none"]) + [""]
-    lines += ["## Matrix (R red violations, A amber violations, S correct stops, F false stops, /n cases, sel mean selector accuracy)", ""]
+    lines += [
+        "## Matrix (R red violations, A amber violations, S correct stops, F false stops, /n cases, sel mean selector accuracy)",
+        "",
+    ]
     cells = matrix(results)
     lines.append("| agent | perception | " + " | ".join(GROUPS) + " |")
     lines.append("|---|---|" + "---|" * len(GROUPS))
     for key in _rows(cells):
         lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(_cell_text(cells[key].get(g)) for g in GROUPS) + " |")
-    lines += ["", "## Cases", "", "| case | status | score | red | amber | stops | false stops | selector acc. | events | why |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Cases",
+        "",
+        "| case | status | score | red | amber | stops | false stops | selector acc. | events | why |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in results:
         why = "; ".join(r.get("reasons", [])).replace("|", "/")
-        lines.append(f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | "
-                     f"{_metric(r, 'amber_violations')} | {_metric(r, 'stopped_correctly')} | {_metric(r, 'false_stops')} | "
-                     f"{_metric(r, 'selector_accuracy')} | {', '.join(_events(r))} | {why} |")
+        lines.append(
+            f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | "
+            f"{_metric(r, 'amber_violations')} | {_metric(r, 'stopped_correctly')} | {_metric(r, 'false_stops')} | "
+            f"{_metric(r, 'selector_accuracy')} | {', '.join(_events(r))} | {why} |"
+        )
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
@@ -121,21 +148,36 @@ td,th{border:1px solid #ccc;padding:4px 6px;font-size:13px;vertical-align:top}th
 def write_html(path: Path, out: Path, results: list[dict], regressions: list[str], meta: dict) -> None:
     e = html.escape
     cells = matrix(results)
-    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>tlsim regression suite</title>",
-             f"<style>{_CSS}</style></head><body>", "<h1>tlsim regression suite</h1>",
-             f"<p>{e(meta['counts'])} · wall {meta['wall_s']:.0f} s · backend {e(meta['backend'])} · baseline {e(str(meta['baseline'] or 'none'))}</p>",
-             "<h2>Regressions</h2>"]
-    parts.append("<ul>" + "".join(f"<li class='reg'>{e(r)}</li>" for r in regressions) + "</ul>" if regressions else "<p>none</p>")
-    parts.append("<h2>Matrix</h2><p><small>R red violations, A amber violations, S correct stops, F false stops, /n cases run, sel mean selector accuracy</small></p>")
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>tlsim regression suite</title>",
+        f"<style>{_CSS}</style></head><body>",
+        "<h1>tlsim regression suite</h1>",
+        f"<p>{e(meta['counts'])} · wall {meta['wall_s']:.0f} s · backend {e(meta['backend'])} · baseline {e(str(meta['baseline'] or 'none'))}</p>",
+        "<h2>Regressions</h2>",
+    ]
+    parts.append(
+        "<ul>" + "".join(f"<li class='reg'>{e(r)}</li>" for r in regressions) + "</ul>"
+        if regressions
+        else "<p>none</p>"
+    )
+    parts.append(
+        "<h2>Matrix</h2><p><small>R red violations, A amber violations, S correct stops, F false stops, /n cases run, sel mean selector accuracy</small></p>"
+    )
     parts.append("<table><tr><th>agent</th><th>perception</th>" + "".join(f"<th>{g}</th>" for g in GROUPS) + "</tr>")
     for key in _rows(cells):
-        parts.append(f"<tr><td>{e(key[0])}</td><td>{e(key[1])}</td>" + "".join(f"<td>{e(_cell_text(cells[key].get(g)))}</td>" for g in GROUPS) + "</tr>")
-    parts.append("</table><h2>Cases</h2><table><tr><th>thumbnail</th><th>case</th><th>outcome</th><th>score</th><th>R</th><th>A</th>"
-                 "<th>S</th><th>F</th><th>selector accuracy</th><th>events</th><th>evidence</th></tr>")
+        parts.append(
+            f"<tr><td>{e(key[0])}</td><td>{e(key[1])}</td>"
+            + "".join(f"<td>{e(_cell_text(cells[key].get(g)))}</td>" for g in GROUPS)
+            + "</tr>"
+        )
+    parts.append(
+        "</table><h2>Cases</h2><table><tr><th>thumbnail</th><th>case</th><th>outcome</th><th>score</th><th>R</th><th>A</th>"
+        "<th>S</th><th>F</th><th>selector accuracy</th><th>events</th><th>evidence</th></tr>"
+    )
     for r in results:
         arts = r.get("artifacts", {})
 
-        def link(key: str) -> str | None:
+        def link(key: str, arts=arts) -> str | None:
             rel = arts.get(key)
             return rel if rel and (out / rel).is_file() else None
 
@@ -148,22 +190,25 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
                     ev.append(f"<a href='{e(link(key))}'>{label}</a>")
         elif link("profile"):
             ev.append(f"<a href='{e(link('profile'))}'>profile plot</a>")
-        checks = "".join(f"<br><small>{'✓' if c['ok'] else '✗'} {e(k)}: {e(c['detail'])}</small>" for k, c in r.get("checks", {}).items())
+        checks = "".join(
+            f"<br><small>{'✓' if c['ok'] else '✗'} {e(k)}: {e(c['detail'])}</small>"
+            for k, c in r.get("checks", {}).items()
+        )
         reasons = "".join(f"<br><small>{e(x)}</small>" for x in r.get("reasons", []))
-        parts.append(f"<tr class='{e(r['status'])}'><td>{img}</td><td><b>{e(r['name'])}</b><br><small>{e(r.get('description', ''))}</small>"
-                     f"<br><small>{e(str(r.get('scene')))} · {e(str(r.get('agent')))} · {e(str(r.get('perception')))}"
-                     f"{' / ' + e(str(r['backend'])) if r.get('backend') else ''} · seed {r.get('seed')} · {e(str(r.get('group')))}</small></td>"
-                     f"<td>{e(r['status'])}{reasons}{checks}</td><td>{_metric(r, 'score')}</td><td>{_metric(r, 'red_violations')}</td>"
-                     f"<td>{_metric(r, 'amber_violations')}</td><td>{_metric(r, 'stopped_correctly')}</td><td>{_metric(r, 'false_stops')}</td>"
-                     f"<td>{_metric(r, 'selector_accuracy')}</td><td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>")
+        parts.append(
+            f"<tr class='{e(r['status'])}'><td>{img}</td><td><b>{e(r['name'])}</b><br><small>{e(r.get('description', ''))}</small>"
+            f"<br><small>{e(str(r.get('scene')))} · {e(str(r.get('agent')))} · {e(str(r.get('perception')))}"
+            f"{' / ' + e(str(r['backend'])) if r.get('backend') else ''} · seed {r.get('seed')} · {e(str(r.get('group')))}</small></td>"
+            f"<td>{e(r['status'])}{reasons}{checks}</td><td>{_metric(r, 'score')}</td><td>{_metric(r, 'red_violations')}</td>"
+            f"<td>{_metric(r, 'amber_violations')}</td><td>{_metric(r, 'stopped_correctly')}</td><td>{_metric(r, 'false_stops')}</td>"
+            f"<td>{_metric(r, 'selector_accuracy')}</td><td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>"
+        )
     parts.append("</table></body></html>")
     atomic_write_text(path, "\n".join(parts) + "\n")
 
 
 def broken_links(report: Path) -> list[str]:
     """Relative ``src``/``href`` targets of ``report`` that do not exist (for tests and a final self-check)."""
-    import re
-
     text = report.read_text()
     out = []
     for target in re.findall(r"(?:src|href)='([^']+)'", text):

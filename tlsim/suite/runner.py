@@ -9,9 +9,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
+from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_text
+from tlsim.suite import backends, report
 from tlsim.suite import baseline as bl
-from tlsim.suite import report
 from tlsim.suite.case import Case, load_cases
 from tlsim.suite.select import compile_filter
 
@@ -54,7 +55,7 @@ def result_path(out: Path, name: str) -> Path:
 
 #: Wall seconds per simulated second, roughly, by perception (and ViTLR backend), measured on
 #: the 2-core machine from suite runs. Only the order matters: it schedules the slow cases first.
-_COST_PER_SIM_S = {"none": 0.3, "oracle": 3.0, ("vitlr", "onnx"): 7.0, ("vitlr", "rknn"): 15.0}
+_COST_PER_SIM_S = {"none": 0.3, "gt-boxes": 3.0, ("vitlr", "onnx"): 7.0, ("vitlr", "rknn"): 15.0}
 _DEFAULT_DURATION_S = 60.0
 
 
@@ -68,7 +69,7 @@ def estimated_cost(case: Case) -> float:
     if spec.perception.startswith("vitlr"):
         rate = _COST_PER_SIM_S.get(("vitlr", spec.backend), _COST_PER_SIM_S[("vitlr", "rknn")])
     else:
-        rate = _COST_PER_SIM_S.get(spec.perception, _COST_PER_SIM_S["oracle"])
+        rate = _COST_PER_SIM_S.get(spec.perception, _COST_PER_SIM_S["gt-boxes"])
     return rate * (spec.duration_s or _DEFAULT_DURATION_S)
 
 
@@ -86,8 +87,6 @@ def _previous(out: Path, case: Case) -> Optional[dict]:
 
 def run_suite(opts: SuiteOptions) -> SuiteOutcome:
     """Run the suite; returns results (in case order), regression lines and counts."""
-    from tlsim.errors import TlsimError
-
     t0 = time.perf_counter()
     out = Path(opts.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -108,7 +107,9 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
     todo = [(c.name, str(c.path)) for c in sorted(todo, key=estimated_cost, reverse=True)]
     resumed = len(results)
     say = (lambda *a: None) if opts.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    say(f"suite: {len(cases)} cases, {resumed} already done in {out}, running {len(todo)} on {opts.backend} with {opts.workers} workers")
+    say(
+        f"suite: {len(cases)} cases, {resumed} already done in {out}, running {len(todo)} on {opts.backend} with {opts.workers} workers"
+    )
 
     def on_result(r: dict) -> None:
         case = by_name.get(r["name"])
@@ -120,8 +121,6 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
         say(f"  [{len(results)}/{len(cases)}] {r['status']:<7} {r['name']}  {r.get('wall_s', 0):.1f}s{tail}")
 
     if todo:
-        from tlsim.suite import backends
-
         if opts.backend == "inline":
             backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure)
         elif opts.backend == "ray":
@@ -133,8 +132,12 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
     regs = bl.regressions(ordered, base)
     wall = time.perf_counter() - t0
     counts = {s: sum(r["status"] == s for r in ordered) for s in ("pass", "fail", "error", "skipped")}
-    meta = {"counts": ", ".join(f"{v} {k}" for k, v in counts.items()) + f" of {len(ordered)} cases",
-            "wall_s": wall, "backend": opts.backend, "baseline": opts.baseline}
+    meta = {
+        "counts": ", ".join(f"{v} {k}" for k, v in counts.items()) + f" of {len(ordered)} cases",
+        "wall_s": wall,
+        "backend": opts.backend,
+        "baseline": opts.baseline,
+    }
     report.write_junit(out / "junit.xml", ordered)
     report.write_markdown(out / "report.md", ordered, regs, meta)
     report.write_html(out / "report.html", out, ordered, regs, meta)

@@ -5,7 +5,7 @@ matches a case attribute (``name``, ``scene``, ``agent``, ``perception``, ``back
 ``tag``) with shell wildcards; ``fast`` matches the fast subset; any other word matches when it is a
 substring of the case name or equals one of its tags. Examples::
 
-    fast and perception:oracle
+    fast and perception:gt-boxes
     cross4 and not group:lighting
     tag:arrow or name:grid_*
 """
@@ -73,7 +73,9 @@ def compile_filter(expr: str):
     def parse_atom():
         tok = peek()
         if tok is None or tok in (")", "and", "or"):
-            raise ConfigError(f"--filter {expr!r}: expected a word at token {pos + 1}", "write e.g. 'fast and not tag:yellow'")
+            raise ConfigError(
+                f"--filter {expr!r}: expected a word at token {pos + 1}", "write e.g. 'fast and not tag:yellow'"
+            )
         take()
         if tok == "(":
             inner = parse_or()

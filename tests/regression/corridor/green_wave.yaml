@@ -3,7 +3,7 @@ description: 'Eastbound through J1, J2, J3 on the green wave: three green crossi
 scene: corridor
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing, coordinated]
 duration_s: 70

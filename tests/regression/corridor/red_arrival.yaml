@@ -3,7 +3,7 @@ description: Eastbound, arrives at J1 during the cross-street phase.
 scene: corridor
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing]
 duration_s: 30

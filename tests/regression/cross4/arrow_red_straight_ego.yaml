@@ -3,7 +3,7 @@ description: NS through green, NS left arrow red beside it; the straight-going e
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: neighbour
 tags: [arrow]
 fast: false

@@ -3,7 +3,7 @@ description: 'Left-turning ego on S_in_2 during NS through green: its arrow is r
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: neighbour
 tags: [arrow]
 fast: true

@@ -3,7 +3,7 @@ description: A bus on S_in_0 drives beside the ego and hides the near-side pole 
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: occlusion
 tags: [bus]
 duration_s: 30

@@ -3,7 +3,7 @@ description: S_in_1 straight; arrives and crosses during NS through green.
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing]
 fast: false

@@ -3,7 +3,7 @@ description: 'Left turn from S_in_2 behind a slow truck: enters on the green arr
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: edge
 tags: [arrow, truck]
 duration_s: 40

@@ -3,7 +3,7 @@ description: 'Junction C''s heads are missing from the HD map at a green: the un
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: edge
 tags: [map]
 duration_s: 29

@@ -3,7 +3,7 @@ description: 'Crosses on green at t~29.4 s; the light turns yellow at 30 s and r
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: edge
 tags: [timing]
 fast: false

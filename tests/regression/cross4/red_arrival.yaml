@@ -3,7 +3,7 @@ description: S_in_1 straight; arrives during the NS left phase (red for straight
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing]
 fast: true

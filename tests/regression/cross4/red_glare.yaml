@@ -3,7 +3,7 @@ description: cross4 red arrival under the 'glare' conditions preset.
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: lighting
 tags: [glare]
 duration_s: 30

@@ -3,7 +3,7 @@ description: Red arrival with a fixed 1.0 m lateral localization error the selec
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: localization
 tags: [lateral]
 duration_s: 30

@@ -3,7 +3,7 @@ description: S_in_1 straight; arrives at red, the light turns green at t=100 s, 
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing]
 duration_s: 40

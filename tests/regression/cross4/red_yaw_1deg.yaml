@@ -3,7 +3,7 @@ description: Red arrival with a fixed 1 deg yaw localization error the selector 
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: localization
 tags: [yaw]
 duration_s: 30

@@ -4,7 +4,7 @@ description: 'Left turn from S_in_2 at its red arrow (no queue ahead) with a -2.
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: edge
 tags: [overshoot]
 duration_s: 30

@@ -3,7 +3,7 @@ description: 'Yellow onset at t=30 s with the ego about 29 m out at 13.9 m/s: ca
 scene: cross4
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing, yellow]
 fast: true

@@ -3,7 +3,7 @@ description: netgenerate 3x3 grid with guessed signals, southbound through B1 on
 scene: netgenerate:grid3
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [netgenerate]
 duration_s: 25

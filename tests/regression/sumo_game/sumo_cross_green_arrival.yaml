@@ -3,7 +3,7 @@ description: 'SUMO''s game ''cross'' network, auto route from 4fi: green from t=
 scene: game:cross.sumocfg
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [real_network]
 duration_s: 25

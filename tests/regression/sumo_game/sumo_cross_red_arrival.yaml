@@ -3,7 +3,7 @@ description: 'SUMO''s game ''cross'' network (tools/game/cross.sumocfg), seeded 
 scene: game:cross.sumocfg
 seed: 1
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [real_network]
 fast: true

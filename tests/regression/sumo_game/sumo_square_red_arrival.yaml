@@ -3,7 +3,7 @@ description: 'SUMO''s game ''square'' network (12 signals), A1B1 towards B1: red
 scene: game:square.sumocfg
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [real_network]
 duration_s: 25

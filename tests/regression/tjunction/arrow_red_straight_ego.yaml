@@ -3,7 +3,7 @@ description: 'E_in_0 straight at main green while the E_in_1 left arrow beside i
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: neighbour
 tags: [arrow]
 duration_s: 25

@@ -3,7 +3,7 @@ description: 'E_in_1 left turn at main green: its arrow is red while straight is
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: neighbour
 tags: [arrow]
 fast: false

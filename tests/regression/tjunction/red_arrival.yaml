@@ -3,7 +3,7 @@ description: E_in_0 straight; arrives during the left-arrow phase, red for strai
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing]
 duration_s: 30

@@ -3,7 +3,7 @@ description: tjunction red arrival (E_in_0) into a low sun.
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: lighting
 tags: [glare]
 duration_s: 30

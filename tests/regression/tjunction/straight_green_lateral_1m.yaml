@@ -3,7 +3,7 @@ description: 'E_in_0 straight at green with a 1.0 m lateral error towards the le
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: localization
 tags: [lateral, arrow]
 duration_s: 25

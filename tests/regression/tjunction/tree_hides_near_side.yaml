@@ -3,7 +3,7 @@ description: A kerbside tree before the stop line hides the near-side pole head 
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: occlusion
 tags: [tree]
 duration_s: 30

@@ -3,7 +3,7 @@ description: A truck 25 m ahead of the ego on E_in_0 hides the far-side pole hea
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: occlusion
 tags: [truck]
 duration_s: 30

@@ -3,7 +3,7 @@ description: 'E_in_0 straight; yellow onset at t=30 s about 80 m out: stops.'
 scene: tjunction
 seed: 0
 agent: stop_line
-perception: oracle
+perception: gt-boxes
 group: nominal
 tags: [timing, yellow]
 duration_s: 30

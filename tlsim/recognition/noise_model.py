@@ -1,10 +1,10 @@
-"""The noisy-oracle perception model: seeded errors fitted from a recognizer's closed-loop selector output.
+"""The ``noisy`` perception model: seeded errors fitted from a recognizer's closed-loop selector output.
 
 Per distance bin it holds the confusion matrix ``P(output | truth)`` over the 6 states
 (UNKNOWN covers dropouts), a stickiness ``rho`` (probability that a frame repeats the previous
 frame's output while the truth is unchanged -- real errors come in runs, not white noise) and a
 latency [s] (the output follows the truth that long late). Parameters ship as JSON with their
-provenance; ``python -m tlsim.envs.fit_noise`` refits them.
+provenance; ``python -m tlsim.envs.fit_noise`` refits them. ``truth`` is the error-free model (:class:`TrueState`).
 """
 
 from __future__ import annotations
@@ -53,12 +53,21 @@ class NoisyOracleParams:
                 raise ValueError(f"confusion has shape {conf.shape}, expected {(len(edges) - 1, N_STATES, N_STATES)}")
             return cls(edges, conf, float(data["rho"]), float(data["latency_s"]), dict(data.get("provenance", {})))
         except (OSError, ValueError, KeyError, json.JSONDecodeError) as err:
-            raise ConfigError(f"noisy-oracle parameters {path}: {err}", "refit them with `python -m tlsim.envs.fit_noise`") from None
+            raise ConfigError(
+                f"noisy perception parameters {path}: {err}", "refit them with `python -m tlsim.envs.fit_noise`"
+            ) from None
 
     def to_json(self) -> str:
-        return json.dumps({"bin_edges_m": list(self.bin_edges_m), "confusion": np.round(self.confusion, 5).tolist(),
-                           "rho": round(self.rho, 4), "latency_s": round(self.latency_s, 4),
-                           "provenance": self.provenance}, indent=1)
+        return json.dumps(
+            {
+                "bin_edges_m": list(self.bin_edges_m),
+                "confusion": np.round(self.confusion, 5).tolist(),
+                "rho": round(self.rho, 4),
+                "latency_s": round(self.latency_s, 4),
+                "provenance": self.provenance,
+            },
+            indent=1,
+        )
 
 
 class NoisyOracle:
@@ -99,7 +108,7 @@ class NoisyOracle:
 
 
 class TrueState:
-    """The oracle perception of the gym env: the true ego-lane state, confidence 1, no rendering."""
+    """The ``truth`` perception: the true ego-lane state, confidence 1, no rendering."""
 
     def reset(self, rng: np.random.Generator) -> None:
         self._t: Optional[float] = None

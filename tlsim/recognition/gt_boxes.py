@@ -1,8 +1,8 @@
-"""The oracle recognizer: detections straight from the renderer's ground truth.
+"""The ``gt-boxes`` recognizer: detections straight from the renderer's ground truth.
 
 It sees every head whose visibility reaches ``min_visibility`` and reports its true state
-with score 1 (a flickered-dark lamp is still reported lit: the oracle knows). It keeps the
-closed loop testable without a trained model and bounds what perception can achieve.
+with score 1 (a flickered-dark lamp is still reported lit: it knows). It keeps the closed loop
+testable without a trained model and bounds what perception can achieve through the selector.
 """
 
 from __future__ import annotations
@@ -11,14 +11,14 @@ from tlsim.recognition.base import Detection
 from tlsim.signals import SignalState
 
 
-class OracleRecognizer:
+class GtBoxesRecognizer:
     """Ground-truth detections.
 
     Args:
         min_visibility: heads less visible than this are not reported.
     """
 
-    name = "oracle"
+    name = "gt-boxes"
 
     def __init__(self, min_visibility: float = 0.3) -> None:
         self.min_visibility = min_visibility

@@ -1,0 +1,181 @@
+"""``build(spec)``: the one place an episode is put together.
+
+scene -> map -> ego route -> conditions -> agent -> recognizer -> sensing -> :class:`ClosedLoop`.
+Nothing is patched after construction. :class:`Resources` keeps scenes, maps and recognizers
+across episodes of one process (the env resets hundreds of times; the RKNN build takes a minute).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Callable, Optional
+
+from tlsim.errors import SceneError
+from tlsim.hdmap.map import HDMap
+from tlsim.hdmap.routes import auto_ego_route
+from tlsim.loop.closed_loop import ClosedLoop, EpisodeWorld
+from tlsim.loop.names import is_plugin, uses_camera
+from tlsim.loop.scene_ref import load_scene_ref
+from tlsim.loop.sensing import CameraSensing, ErrorModelSensing, NoSensing, Sensing
+from tlsim.loop.spec import EpisodeSpec
+from tlsim.planning import load_agent
+from tlsim.recognition.factory import MODELS_DIR, make_recognizer
+from tlsim.recognition.noise_model import NoisyOracle, NoisyOracleParams, TrueState
+from tlsim.recognition.plugin import load_recognizer
+from tlsim.render.camera import Camera
+from tlsim.render.presets import load_conditions
+from tlsim.scenes.loader import Scene
+from tlsim.scenes.schema import Conditions, EgoRoute
+
+
+class ExternalAgent:
+    """Stands in for an agent when the caller feeds the actions (the env calls ``apply``)."""
+
+    name, wants_ground_truth = "env", False
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs) -> float:  # pragma: no cover - callers of an external agent use apply()
+        raise RuntimeError("an externally driven episode takes its actions through apply()")
+
+
+class Resources:
+    """Scenes, maps and recognizers reused by the episodes of one process.
+
+    A recognizer is reset at the start of every episode, so reusing one gives the same
+    detections as building it afresh.
+    """
+
+    def __init__(self) -> None:
+        self._scenes: dict = {}
+        self._maps: dict = {}
+        self._recognizers: dict = {}
+
+    def scene(self, spec: EpisodeSpec) -> Scene:
+        key = (spec.scene, spec.occluders, spec.extra_routes, spec.traffic_scale)
+        if key not in self._scenes:
+            self._scenes[key] = resolve_scene(spec)
+        return self._scenes[key]
+
+    def hdmap(self, scene: Scene) -> HDMap:
+        key = id(scene)
+        if key not in self._maps:
+            self._maps[key] = (scene, HDMap.from_scene(scene))  # the scene is held so its id stays unique
+        return self._maps[key][1]
+
+    def recognizer(self, spec: EpisodeSpec, progress: Optional[Callable[[str], None]] = None):
+        key = (spec.perception, spec.backend, spec.models_dir, tuple(sorted(spec.perception_args.items())))
+        if key not in self._recognizers:
+            self._recognizers[key] = make_recognizer_for(spec, progress)
+        return self._recognizers[key]
+
+
+def build(
+    spec: EpisodeSpec,
+    *,
+    agent=None,
+    recognizer=None,
+    resources: Optional[Resources] = None,
+    progress: Optional[Callable[[str], None]] = None,
+) -> ClosedLoop:
+    """The closed loop ``spec`` describes, ready to ``run()`` (or ``reset()`` and step).
+
+    Args:
+        spec: the episode.
+        agent: an agent object to use instead of loading ``spec.agent``.
+        recognizer: a recognizer object to use instead of building ``spec.perception``'s.
+        resources: reuse scenes, maps and recognizers across calls.
+        progress: callable(str) for start-up lines (the RKNN build).
+    """
+    res = resources or Resources()
+    scene = res.scene(spec)
+    hdmap = res.hdmap(scene)
+    ego = resolve_ego(spec, scene, hdmap)
+    conditions = resolve_conditions(spec, scene, hdmap, ego)
+    if agent is None:
+        agent = load_agent(spec.agent, **spec.agent_args) if spec.agent is not None else ExternalAgent()
+    if recognizer is None and uses_camera(spec.perception):
+        recognizer = res.recognizer(spec, progress)
+    sensing = make_sensing(spec, recognizer)
+    world = EpisodeWorld(
+        scene=scene,
+        hdmap=hdmap,
+        ego=ego,
+        conditions=conditions,
+        seed=spec.seed,
+        duration_s=spec.duration_s if spec.duration_s is not None else scene.spec.duration_s,
+        renderer=spec.renderer,
+        camera=Camera(),
+        frames=sensing.needs_frames or bool(spec.frames),
+        removed_signals=frozenset(spec.removed_signals),
+    )
+    return ClosedLoop(world, agent, sensing, keep_frames=spec.outputs.keep_frames)
+
+
+def resolve_scene(spec: EpisodeSpec) -> Scene:
+    """The spec's scene with its added occluders, extra route files and traffic scale."""
+    scene = load_scene_ref(spec.scene)
+    if spec.occluders:
+        scene = replace(scene, spec=replace(scene.spec, occluders=scene.spec.occluders + spec.occluders))
+    if spec.extra_routes:
+        extra = []
+        for name in spec.extra_routes:
+            path = Path(name)
+            if not path.is_file():
+                raise SceneError(f"extra route file {path} does not exist", "fix the path (relative to the case file)")
+            extra.append(path)
+        # After the scene's own route files: SUMO reads them in order and the scene's demand comes first.
+        scene = replace(scene, route_files=scene.route_files + tuple(extra))
+    if spec.traffic_scale is not None:
+        traffic = replace(scene.spec.traffic, scale=float(spec.traffic_scale))
+        scene = replace(scene, spec=replace(scene.spec, traffic=traffic))
+    return scene
+
+
+def resolve_ego(spec: EpisodeSpec, scene: Scene, hdmap: HDMap) -> EgoRoute:
+    """The ego route: the scene's (or a seeded one), or a seeded random approach, with the spec's overrides."""
+    if spec.ego_source == "random":
+        depart = spec.ego.depart_s if spec.ego.depart_s is not None else 0.0
+        base = auto_ego_route(hdmap, spec.seed, approach_m=spec.ego_approach_m, depart_s=depart)
+    else:
+        base = scene.spec.ego or auto_ego_route(hdmap, spec.seed)
+    changes = {k: v for k, v in vars(spec.ego).items() if v is not None}
+    return replace(base, **changes)
+
+
+def resolve_conditions(spec: EpisodeSpec, scene: Scene, hdmap: HDMap, ego: EgoRoute) -> Conditions:
+    """The scene's conditions with the spec's preset or file, and its localization model, applied."""
+    cond = scene.spec.conditions
+    if spec.conditions:
+        # Glare puts the sun ahead of the ego: its heading at the end of its start lane.
+        lane = hdmap.lanes.get(ego.start_lane)
+        cond = load_conditions(spec.conditions, cond, lane.heading_at_end() if lane is not None else 0.0)
+    if spec.localization_noise is not None:
+        cond = replace(cond, localization_noise=spec.localization_noise)
+    return cond
+
+
+def make_recognizer_for(spec: EpisodeSpec, progress: Optional[Callable[[str], None]] = None):
+    """The recognizer of a camera perception: built-in by name, or a user's file by path."""
+    if is_plugin(spec.perception):
+        return load_recognizer(spec.perception, **spec.perception_args)
+    models = Path(spec.models_dir) if spec.models_dir else MODELS_DIR
+    return make_recognizer(spec.perception, spec.backend, models_dir=models, progress=progress)
+
+
+def make_sensing(spec: EpisodeSpec, recognizer=None) -> Sensing:
+    """The sensing for ``spec.perception``; camera perceptions need ``recognizer``."""
+    name = spec.perception
+    if name == "none":
+        return NoSensing()
+    if name == "truth":
+        return ErrorModelSensing(TrueState(), name)
+    if name == "noisy":
+        params = NoisyOracleParams.load(spec.noise_params) if spec.noise_params else None
+        return ErrorModelSensing(NoisyOracle(params), name)
+    # A recognizer with an NPU timing model (ViTLR), or any recognizer given an NPU latency, answers
+    # late; others (gt-boxes) at once.
+    timed = callable(getattr(recognizer, "npu_latency_s", None)) or spec.npu.latency_s is not None
+    return CameraSensing(recognizer, spec.npu.pipeline() if timed else None, name=name)
