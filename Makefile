@@ -19,6 +19,7 @@ $(STAMP): pyproject.toml Makefile | $(BIN)/python
 	$(BIN)/pip install --quiet -e '.[dev,ray]'
 	$(BIN)/pip install --quiet --no-deps $(RKNN)
 	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime, ray"
+	$(BIN)/ruff --version
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -26,8 +27,11 @@ install: $(STAMP)
 demo: install
 	$(BIN)/python -m tlsim.run --scene cross4
 
-# Two xdist workers, one per core; tests/conftest.py groups each module onto one worker.
+# Lint and format checks first (seconds), then two xdist workers, one per core;
+# tests/conftest.py groups each module onto one worker.
 test: install
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup
 
 # The whole regression suite (every case, against the committed baseline; report in out/suite),
