@@ -222,14 +222,15 @@ def test_run_a_recognizer_by_path(tmp_path):
         "--perception-arg",
         "score=0.7",
         "--duration",
-        "6",
+        "15",  # the scene's ego starts 280 m out: the selector is scored from 120 m
         "--no-video",
         "--out",
         str(out),
     )
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "report.json").read_text())
-    assert report["perception"] == str(plugin) and report["selector_accuracy"] is not None
+    assert report["perception"] == str(plugin) and report["backend"] is None
+    assert report["selector_accuracy"] is not None and report["selector_accuracy"] > 0.8
     assert_one_line_error(
         run("tlsim.run", "--perception", str(tmp_path / "missing.py")), "missing.py", "make_recognizer"
     )

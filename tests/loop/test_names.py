@@ -32,5 +32,5 @@ def test_unknown_names_are_config_errors():
 
 def test_what_each_name_needs():
     assert [p for p in names.PERCEPTIONS if uses_camera(p)] == ["gt-boxes", "vitlr1", "vitlr3", "vitlr5"]
-    assert uses_camera("mine.py") and uses_backend("mine.py") and uses_backend("vitlr5")
+    assert uses_camera("mine.py") and not uses_backend("mine.py") and uses_backend("vitlr5")
     assert not uses_backend("gt-boxes") and not uses_backend("none")

@@ -88,8 +88,9 @@ def uses_camera(perception: str) -> bool:
 
 
 def uses_backend(perception: str) -> bool:
-    """Whether ``backend`` means anything for ``perception`` (a ViTLR model or a plug-in)."""
-    return perception in VITLR_MODELS or is_plugin(perception)
+    """Whether ``backend`` means anything for ``perception``: a ViTLR model (a recognizer file gets
+    its own arguments, ``perception_args``, instead)."""
+    return perception in VITLR_MODELS
 
 
 def deprecated(old: str, new: str, source: Optional[str] = None) -> None:
