@@ -220,3 +220,18 @@ def _rollout_env(env, seed, steps=20):
         out.append((obs, reward))
     env.close()
     return out
+
+
+def test_a_recognizer_file_as_perception():
+    """The env takes a user's recognizer by path, with its arguments, like tlsim.run and suite cases."""
+    from pathlib import Path
+
+    tiny = Path(__file__).parents[1] / "recognition" / "plugins" / "tiny_recognizer.py"
+    env = make(perception=str(tiny), perception_args={"score": 0.5}, time_limit_s=2.0)
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.array([0.0], np.float32))
+    loop = env.unwrapped.loop
+    assert loop.world.frames and loop.sensing.recognizer.score == 0.5
+    assert loop.sensing.recognizer.frames == 6  # the reset's observation and five steps
+    env.close()
