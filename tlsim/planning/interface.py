@@ -6,7 +6,6 @@ Loading an agent by path runs that file's code: only load files you trust.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +13,7 @@ from typing import Optional, Protocol
 
 from tlsim.errors import TlsimError
 from tlsim.signals import SignalState
+from tlsim.userfile import load_factory
 
 
 @dataclass(frozen=True)
@@ -66,19 +66,7 @@ def load_agent(name_or_path: str, **kwargs) -> Agent:
     if not path.is_file():
         names = ", ".join(sorted(p.stem for p in AGENTS_DIR.glob("*.py") if not p.stem.startswith("_")))
         raise TlsimError(f"agent '{name_or_path}' not found", f"use one of: {names}, or a path to an agent .py file")
-    spec = importlib.util.spec_from_file_location(f"tlsim_agent_{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(module)
-    except Exception as err:
-        raise TlsimError(
-            f"agent file {path} failed to load: {type(err).__name__}: {err}", "fix the agent file"
-        ) from None
-    factory = getattr(module, "make_agent", None)
-    if factory is None:
-        raise TlsimError(
-            f"agent file {path} defines no make_agent()", "add def make_agent(**kwargs) returning the agent"
-        )
+    factory = load_factory(path, "agent", "make_agent")
     agent = factory(**kwargs)
     for attr in ("act", "reset"):
         if not callable(getattr(agent, attr, None)):

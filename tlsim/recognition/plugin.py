@@ -9,10 +9,10 @@ only load files you trust.
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 from tlsim.errors import TlsimError
+from tlsim.userfile import load_factory
 
 
 def load_recognizer(path: str, **kwargs):
@@ -27,20 +27,7 @@ def load_recognizer(path: str, **kwargs):
         raise TlsimError(
             f"recognizer file {path} does not exist", "pass the path to a .py file defining make_recognizer()"
         )
-    spec = importlib.util.spec_from_file_location(f"tlsim_recognizer_{file.stem}", file)
-    module = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(module)
-    except Exception as err:
-        raise TlsimError(
-            f"recognizer file {path} failed to load: {type(err).__name__}: {err}", "fix the recognizer file"
-        ) from None
-    factory = getattr(module, "make_recognizer", None)
-    if not callable(factory):
-        raise TlsimError(
-            f"recognizer file {path} defines no make_recognizer()",
-            "add def make_recognizer(**kwargs) returning the recognizer",
-        )
+    factory = load_factory(file, "recognizer", "make_recognizer")
     try:
         recognizer = factory(**kwargs)
     except TlsimError:
