@@ -9,7 +9,6 @@ from pathlib import Path
 
 from tlsim.bench.env import bench_env
 from tlsim.bench.loop import bench_loop
-from tlsim.bench.perception import bench_perception
 from tlsim.bench.render import bench_render
 from tlsim.bench.traffic import bench_traffic
 from tlsim.errors import TlsimError
@@ -54,6 +53,9 @@ def main(argv: list[str] | None = None) -> int:
         elif args.target == "loop":
             result = bench_loop(duration_s=args.duration, seed=args.seed)
         elif args.target == "perception":
+            # lazy: the perception bench loads torch, onnxruntime and rknn-toolkit2 (seconds); the others need none
+            from tlsim.bench.perception import bench_perception
+
             result = bench_perception(Path(args.models), args.data, args.clips, args.frames, args.threads)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
