@@ -193,3 +193,14 @@ def test_sensing_by_perception(cross4):
         if perception == "none":
             assert all(s == SignalState.UNKNOWN for _, s in selected) and result.selector["accuracy"] is None
     assert frames == {"none": False, "truth": False, "noisy": False, "gt-boxes": True}
+
+
+def test_run_inside_with_is_the_same_episode(cross4):
+    """``with build(spec) as loop: loop.run()`` (the README's form) runs the episode once, as ``build(spec).run()``."""
+    spec = _spec("stop_line", 2, 20.0, duration_s=3.0)
+    with build(spec, resources=cross4) as loop:
+        inside = loop.run()
+    plain = build(spec, resources=cross4).run()
+    trace = lambda r: [(x.t_s, x.x_m, x.y_m, x.speed_mps) for x in r.records]  # noqa: E731
+    assert trace(inside) == trace(plain) and inside.records[0].t_s == plain.records[0].t_s
+    assert loop.closed
