@@ -303,7 +303,7 @@ class TrafficLightEnv(gym.Env):
         terminated = bool(
             self.loop.arrived or "collision" in kinds or (c["terminate_on_red"] and "red_violation" in kinds)
         )
-        truncated = bool(not terminated and self.loop.time_s - self._t0 >= c["time_limit_s"] - 1e-9)
+        truncated = bool(not terminated and self.loop.elapsed_s >= c["time_limit_s"] - 1e-9)
         if not (terminated or truncated):
             self._obs = self.loop.observe()
         info = {

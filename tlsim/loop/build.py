@@ -66,7 +66,8 @@ class Resources:
         return self._maps[key][1]
 
     def recognizer(self, spec: EpisodeSpec, progress: Optional[Callable[[str], None]] = None):
-        key = (spec.perception, spec.backend, spec.models_dir, tuple(sorted(spec.perception_args.items())))
+        # repr: argument values from YAML may be lists, which do not hash.
+        key = (spec.perception, spec.backend, spec.models_dir, repr(sorted(spec.perception_args.items())))
         if key not in self._recognizers:
             self._recognizers[key] = make_recognizer_for(spec, progress)
         return self._recognizers[key]

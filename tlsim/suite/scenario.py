@@ -12,7 +12,7 @@ import numpy as np
 
 from tlsim.errors import SceneError
 from tlsim.loop import ClosedLoop, EpisodeSpec, Outputs, StepRecord
-from tlsim.loop.names import canonical_perception, is_plugin
+from tlsim.loop.names import is_plugin
 from tlsim.loop.recorder import camera_view, topdown_view
 from tlsim.suite.case import Case
 
@@ -39,9 +39,8 @@ def spec_from_case(case: Case, folder: str, video: bool = False) -> EpisodeSpec:
         SceneError: an extra route file the case names does not exist.
     """
     s = case.spec
-    perception = canonical_perception(s.perception, "cli", str(case.path))
-    if is_plugin(perception):
-        perception = str(case.resolve(perception))
+    # load_case has already turned old perception names into current ones.
+    perception = str(case.resolve(s.perception)) if is_plugin(s.perception) else s.perception
     # Files the case names are relative to the case file, wherever the suite runs from.
     agent = str(case.resolve(s.agent)) if s.agent.endswith(".py") else s.agent
     extra = []
