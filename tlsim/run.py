@@ -75,6 +75,29 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="JSON",
         help="parameters of the noisy perception model (default: the shipped fit)",
     )
+    _add_npu_arguments(parser)
+    parser.add_argument(
+        "--conditions",
+        default=None,
+        help=f"preset ({', '.join(PRESETS)}) or a YAML file of conditions; default: the scene's",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed for SUMO, rendering, noise and localization")
+    parser.add_argument(
+        "--duration", type=float, default=None, metavar="S", help="seconds after the ego departs (default: the scene's)"
+    )
+    parser.add_argument("--out", default="out/run", help="output folder for report.json, episode.mp4, profile.png")
+    parser.add_argument("--renderer", default="auto", choices=["auto", "egl", "tiny"])
+    parser.add_argument("--no-video", action="store_true", help="skip episode.mp4 (faster)")
+    parser.add_argument(
+        "--sequential",
+        action="store_true",
+        help="render and recognise in this process, one stage after the other (default: in worker "
+        "processes that overlap with the simulation; the same result)",
+    )
+    return parser
+
+
+def _add_npu_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--npu",
         default="rv1126",
@@ -90,19 +113,6 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--npu-latency", type=float, default=None, metavar="S", help="override the estimated NPU latency per frame [s]"
     )
-    parser.add_argument(
-        "--conditions",
-        default=None,
-        help=f"preset ({', '.join(PRESETS)}) or a YAML file of conditions; default: the scene's",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="seed for SUMO, rendering, noise and localization")
-    parser.add_argument(
-        "--duration", type=float, default=None, metavar="S", help="seconds after the ego departs (default: the scene's)"
-    )
-    parser.add_argument("--out", default="out/run", help="output folder for report.json, episode.mp4, profile.png")
-    parser.add_argument("--renderer", default="auto", choices=["auto", "egl", "tiny"])
-    parser.add_argument("--no-video", action="store_true", help="skip episode.mp4 (faster)")
-    return parser
 
 
 def _key_values(items: list[str], option: str) -> dict:
@@ -133,6 +143,7 @@ def spec_from_args(args: argparse.Namespace) -> EpisodeSpec:
         duration_s=args.duration,
         renderer=args.renderer,
         npu=NpuSettings(chip=args.npu, policy=args.npu_policy, latency_s=args.npu_latency),
+        pipeline="off" if args.sequential else "auto",
         outputs=Outputs(folder=args.out, video=not args.no_video, progress_bar=True),
     )
 
@@ -160,7 +171,10 @@ def run(args: argparse.Namespace) -> dict:
     """Parse -> spec -> build -> record; returns the report."""
     spec = spec_from_args(args)
     loop = build(spec, progress=lambda m: print(m, file=sys.stderr, flush=True))
-    _, report = record(loop, spec)
+    try:
+        _, report = record(loop, spec)
+    finally:
+        loop.close()  # the worker processes stop with the episode, however it ends
     return report
 
 

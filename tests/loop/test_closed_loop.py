@@ -11,7 +11,8 @@ from tlsim.signals import SignalState
 
 @pytest.fixture(scope="module")
 def cross4():
-    return Resources()  # one scene and map for the module's episodes
+    with Resources() as res:  # one scene and map (and worker processes) for the module's episodes
+        yield res
 
 
 def _spec(agent, seed, depart_s, perception="none", duration_s=60.0, **ego_fields):

@@ -5,7 +5,8 @@ import xml.etree.ElementTree as ET
 
 from tlsim.suite import baseline as bl
 from tlsim.suite.report import broken_links
-from tlsim.suite.runner import DEFAULT_CASES
+from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
+from tlsim.suite.worker import comparable
 
 BASELINE = DEFAULT_CASES / "baseline.json"
 
@@ -40,3 +41,24 @@ def test_results_reports_and_artifacts(fast_run):
     md = (out / "report.md").read_text()
     assert "## Matrix" in md and "## Cases" in md
     assert broken_links(out / "report.html") == []
+
+
+def test_pipelined_and_sequential_loops_give_the_same_results(fast_run, tmp_path):
+    """The fast subset ran pipelined (render and ViTLR in worker processes); sequentially it is identical."""
+    _out, outcome = fast_run
+    sequential = run_suite(
+        SuiteOptions(
+            filter="fast and not perception:none",
+            workers=2,
+            out=str(tmp_path / "sequential"),
+            pipeline="off",
+            video_on_failure=False,
+            quiet=True,
+        )
+    )
+    assert len(sequential.results) >= 5
+    pipelined = {r["name"]: r for r in outcome.results}
+    for r in sequential.results:
+        # Artifacts aside: the pipelined run also recorded videos of failures.
+        same = {k: v for k, v in comparable(r).items() if k != "artifacts"}
+        assert same == {k: v for k, v in comparable(pipelined[r["name"]]).items() if k != "artifacts"}, r["name"]

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from tlsim.bench.env import bench_env
-from tlsim.bench.loop import bench_loop
+from tlsim.bench.loop import DEFAULT_BACKENDS, bench_loop, parse_backends, summary_lines
 from tlsim.bench.render import bench_render
 from tlsim.bench.traffic import bench_traffic
 from tlsim.errors import TlsimError
@@ -27,9 +27,18 @@ def main(argv: list[str] | None = None) -> int:
     render.add_argument("--frames", type=int, default=100)
     render.add_argument("--seed", type=int, default=0)
     render.add_argument("--json", default=None, metavar="PATH")
-    loop = sub.add_parser("loop", help="real-time factor of the closed loop per backend, with the time split")
+    loop = sub.add_parser(
+        "loop", help="real-time factor of the closed loop per backend, pipelined and sequential, with the time split"
+    )
     loop.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
     loop.add_argument("--seed", type=int, default=0)
+    loop.add_argument(
+        "--backends",
+        default=",".join(DEFAULT_BACKENDS),
+        metavar="LIST",
+        help=f"comma-separated configurations (default {','.join(DEFAULT_BACKENDS)}; torch too)",
+    )
+    loop.add_argument("--profile", action="store_true", help="top functions per stage (cProfile, sequential loop)")
     loop.add_argument("--json", default=None, metavar="PATH")
     envp = sub.add_parser("env", help="gym env steps/s (state/truth, state/noisy and camera/vitlr3)")
     envp.add_argument("--steps", type=int, default=2000)
@@ -51,7 +60,15 @@ def main(argv: list[str] | None = None) -> int:
         elif args.target == "env":
             result = bench_env(steps=args.steps, seed=args.seed)
         elif args.target == "loop":
-            result = bench_loop(duration_s=args.duration, seed=args.seed)
+            result = bench_loop(
+                duration_s=args.duration,
+                seed=args.seed,
+                backends=parse_backends(args.backends),
+                profile=args.profile,
+                progress=lambda line: print(line, file=sys.stderr, flush=True),
+            )
+            for line in summary_lines(result):
+                print(line, file=sys.stderr)
         elif args.target == "perception":
             # lazy: the perception bench loads torch, onnxruntime and rknn-toolkit2 (seconds); the others need none
             from tlsim.bench.perception import bench_perception

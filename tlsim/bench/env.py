@@ -1,4 +1,8 @@
-"""Env steps/s: ``state`` observations with ``oracle`` perception, and ``camera`` with ``vitlr``."""
+"""Env steps/s: ``state`` observations with the truth and the noisy model, and ``camera`` with ViTLR-3.
+
+The camera mode runs ViTLR-3 on ``int8`` with the pipelined loop (the headline figure), and, in
+the same run, sequentially and on the ``rknn`` simulator (the figure before the pipelined loop).
+"""
 
 from __future__ import annotations
 
@@ -26,21 +30,34 @@ def _steps_per_s(config: dict, steps: int, seed: int) -> float:
     return rate
 
 
+#: The camera-mode configurations: (figure name, backend, pipeline). The first is the headline;
+#: the others are its baselines, measured in the same run.
+CAMERA_RUNS = (
+    ("camera_vitlr", "int8", "auto"),
+    ("camera_vitlr_sequential", "int8", "off"),
+    ("camera_vitlr_rknn_sequential", "rknn", "off"),
+)
+
+
 def bench_env(steps: int = 2000, seed: int = 0) -> dict:
     out = {
         "state_truth_steps_per_s": round(_steps_per_s({"perception": "truth", "time_limit_s": 60.0}, steps, seed), 1),
         "state_noisy_steps_per_s": round(_steps_per_s({"perception": "noisy", "time_limit_s": 60.0}, steps, seed), 1),
     }
-    try:
-        out["camera_vitlr_steps_per_s"] = round(
-            _steps_per_s(
-                {"perception": "vitlr3", "observation": {"type": "camera"}, "time_limit_s": 60.0},
-                max(steps // 20, 30),
-                seed,
-            ),
-            1,
-        )
-    except TlsimError as err:
-        out["camera_vitlr_steps_per_s"] = None
-        out["camera_vitlr_unavailable"] = str(err)
+    for name, backend, pipeline in CAMERA_RUNS:
+        config = {
+            "perception": "vitlr3",
+            "backend": backend,
+            "pipeline": pipeline,
+            "observation": {"type": "camera"},
+            "time_limit_s": 60.0,
+        }
+        try:
+            out[f"{name}_steps_per_s"] = round(_steps_per_s(config, max(steps // 10, 60), seed), 1)
+        except TlsimError as err:
+            out[f"{name}_steps_per_s"] = None
+            out[f"{name}_unavailable"] = str(err)
+    base = out.get("camera_vitlr_rknn_sequential_steps_per_s")
+    if out.get("camera_vitlr_steps_per_s") and base:
+        out["camera_vitlr_over_rknn_sequential"] = round(out["camera_vitlr_steps_per_s"] / base, 2)
     return out

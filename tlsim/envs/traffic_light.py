@@ -93,6 +93,7 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 | ``time_limit_s`` | ``60.0`` | episode length after the ego departs [s] |
 | ``terminate_on_red`` | ``False`` | end the episode at a red-light violation |
 | ``renderer`` | ``"auto"`` | ``"auto"``, ``"egl"`` or ``"tiny"`` (when frames are rendered) |
+| ``pipeline`` | ``"auto"`` | ``"auto"``/``"on"``: render and run ViTLR in worker processes that overlap with the env's step; ``"off"``: one process (same results) |
 
 ``render()`` returns the ``tlsim.run`` overlay frame (camera with detections, map crosses and
 circles, selected vs true state, and the top-down panel). One SUMO simulation per process:
@@ -233,6 +234,7 @@ class TrafficLightEnv(gym.Env):
             "time_limit_s": 60.0,
             "terminate_on_red": False,
             "renderer": "auto",
+            "pipeline": "auto",
         }
 
     # ------------------------------------------------------------------ gymnasium API
@@ -274,6 +276,7 @@ class TrafficLightEnv(gym.Env):
             ego_approach_m=220.0,
             ego=EgoOverride(depart_s=self._depart_s(ep_seed)) if random_ego else EgoOverride(),
             frames=c["observation"]["type"] == "camera" or self.render_mode == "rgb_array",
+            pipeline=c["pipeline"],
         )
 
     def step(self, action):
@@ -335,9 +338,13 @@ class TrafficLightEnv(gym.Env):
         return cv2.cvtColor(compose_frame(self.loop.hdmap, rec, image=frame.image), cv2.COLOR_BGR2RGB)
 
     def close(self) -> None:
-        if self.loop is not None:
-            self.loop.close()
-            self.loop = None
+        """End the episode and stop the worker processes of the camera modes."""
+        try:
+            if self.loop is not None:
+                self.loop.close()
+                self.loop = None
+        finally:
+            self._resources.close()
 
     # ------------------------------------------------------------------ helpers
     def _depart_s(self, ep_seed: int) -> float:

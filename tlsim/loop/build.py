@@ -15,14 +15,13 @@ from tlsim.errors import SceneError
 from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.routes import auto_ego_route
 from tlsim.loop.closed_loop import ClosedLoop, EpisodeWorld
-from tlsim.loop.names import is_plugin, uses_camera
+from tlsim.loop.names import VITLR_MODELS, uses_camera
 from tlsim.loop.scene_ref import load_scene_ref
 from tlsim.loop.sensing import CameraSensing, ErrorModelSensing, NoSensing, Sensing
 from tlsim.loop.spec import EpisodeSpec
+from tlsim.loop.workers import RecognizerRecipe, WorkerPool
 from tlsim.planning import load_agent
-from tlsim.recognition.factory import MODELS_DIR, make_recognizer
 from tlsim.recognition.noise_model import NoisyOracle, NoisyOracleParams, TrueState
-from tlsim.recognition.plugin import load_recognizer
 from tlsim.render.camera import Camera
 from tlsim.render.presets import load_conditions
 from tlsim.scenes.loader import Scene
@@ -42,16 +41,40 @@ class ExternalAgent:
 
 
 class Resources:
-    """Scenes, maps and recognizers reused by the episodes of one process.
+    """Scenes, maps, recognizers and worker processes reused by the episodes of one process.
 
     A recognizer is reset at the start of every episode, so reusing one gives the same
-    detections as building it afresh.
+    detections as building it afresh. :meth:`close` stops the worker processes (the env calls
+    it from ``env.close()``); it is also a context manager.
     """
 
     def __init__(self) -> None:
         self._scenes: dict = {}
         self._maps: dict = {}
         self._recognizers: dict = {}
+        self._pools: dict = {}
+
+    def workers(self, recipe: Optional[RecognizerRecipe], progress=None) -> WorkerPool:
+        """The worker pool that renders, and runs ``recipe``'s recognizer if given (started once)."""
+        key = repr(recipe)  # recipe arguments from YAML may be lists, which do not hash
+        pool = self._pools.get(key)
+        if pool is None or pool.broken:
+            if pool is not None:
+                pool.close()
+            pool = self._pools[key] = WorkerPool(recipe, progress)
+        return pool
+
+    def close(self) -> None:
+        """Stop every worker process (safe to call twice; the caches stay)."""
+        pools, self._pools = self._pools, {}
+        for pool in pools.values():
+            pool.close()
+
+    def __enter__(self) -> "Resources":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def scene(self, spec: EpisodeSpec) -> Scene:
         key = (spec.scene, spec.occluders, spec.extra_routes, spec.traffic_scale)
@@ -86,8 +109,10 @@ def build(
     Args:
         spec: the episode.
         agent: an agent object to use instead of loading ``spec.agent``.
-        recognizer: a recognizer object to use instead of building ``spec.perception``'s.
-        resources: reuse scenes, maps and recognizers across calls.
+        recognizer: a recognizer object to use instead of building ``spec.perception``'s (it runs
+            in this process).
+        resources: reuse scenes, maps, recognizers and worker processes across calls; without
+            it, the loop's workers stop when the loop is closed.
         progress: callable(str) for start-up lines (the RKNN build).
     """
     res = resources or Resources()
@@ -97,6 +122,13 @@ def build(
     conditions = resolve_conditions(spec, scene, hdmap, ego)
     if agent is None:
         agent = load_agent(spec.agent, **spec.agent_args) if spec.agent is not None else ExternalAgent()
+    frames = uses_camera(spec.perception) or bool(spec.frames)
+    workers = None
+    if spec.pipeline == "on" or (spec.pipeline == "auto" and frames):
+        remote = recognizer is None and in_worker(spec.perception)
+        workers = res.workers(RecognizerRecipe.from_spec(spec) if remote else None, progress)
+        if remote:
+            recognizer = workers.recognizer
     if recognizer is None and uses_camera(spec.perception):
         recognizer = res.recognizer(spec, progress)
     sensing = make_sensing(spec, recognizer)
@@ -109,10 +141,21 @@ def build(
         duration_s=spec.duration_s if spec.duration_s is not None else scene.spec.duration_s,
         renderer=spec.renderer,
         camera=Camera(),
-        frames=sensing.needs_frames or bool(spec.frames),
+        frames=frames,
         removed_signals=frozenset(spec.removed_signals),
     )
-    return ClosedLoop(world, agent, sensing, keep_frames=spec.outputs.keep_frames)
+    owned = res if resources is None and workers is not None else None
+    return ClosedLoop(world, agent, sensing, keep_frames=spec.outputs.keep_frames, workers=workers, owned=owned)
+
+
+def in_worker(perception: str) -> bool:
+    """A perception whose recognizer runs in a worker process when the loop is pipelined.
+
+    The ViTLR models do. ``gt-boxes`` reads the frame's ground truth, so it runs here (its answer
+    is due within the same step anyway); a user's recognizer file runs here too, because its
+    detections and state need not survive a trip to another process.
+    """
+    return perception in VITLR_MODELS
 
 
 def resolve_scene(spec: EpisodeSpec) -> Scene:
@@ -160,10 +203,7 @@ def resolve_conditions(spec: EpisodeSpec, scene: Scene, hdmap: HDMap, ego: EgoRo
 
 def make_recognizer_for(spec: EpisodeSpec, progress: Optional[Callable[[str], None]] = None):
     """The recognizer of a camera perception: built-in by name, or a user's file by path."""
-    if is_plugin(spec.perception):
-        return load_recognizer(spec.perception, **spec.perception_args)
-    models = Path(spec.models_dir) if spec.models_dir else MODELS_DIR
-    return make_recognizer(spec.perception, spec.backend, models_dir=models, progress=progress)
+    return RecognizerRecipe.from_spec(spec).make(progress)
 
 
 def make_sensing(spec: EpisodeSpec, recognizer=None) -> Sensing:

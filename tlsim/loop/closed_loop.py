@@ -1,7 +1,8 @@
 """The closed loop, one step at a time: traffic -> render -> sense -> plan -> act -> judge.
 
-:class:`ClosedLoop` owns one SUMO session and one renderer (one per process). Each camera
-step (1/15 s, SUMO's 0.067 s):
+:class:`ClosedLoop` owns one SUMO session and one frame source: a renderer in this process, or a
+render worker (and a recognition worker) that overlap with it (:mod:`tlsim.loop.workers`). Each
+camera step (1/15 s, SUMO's 0.067 s):
 
 1. SUMO advances; the ego's pose set at the previous step is already in it, so traffic reacts.
 2. Vehicles are mirrored into pybullet and the ego camera frame is rendered with ground truth
@@ -30,7 +31,9 @@ from tlsim.errors import TlsimError, TrafficError
 from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.hdmap.model import NextStop
 from tlsim.judge import Judge, JudgeSample
+from tlsim.loop.frames import LocalFrames, PendingFrame, materialize
 from tlsim.loop.sensing import Moment, Sensing
+from tlsim.loop.workers import WorkerError
 from tlsim.planning.interface import Observation, checked_action
 from tlsim.render.camera import Camera, Pose
 from tlsim.render.renderer import Frame, Renderer
@@ -148,21 +151,28 @@ class ClosedLoop:
         sensing: how the ego-lane signal is perceived (:mod:`tlsim.loop.sensing`).
         keep_frames: keep every rendered frame in the records; otherwise each record's frame is
             handed to ``run``'s progress callback and then dropped.
+        workers: a :class:`~tlsim.loop.workers.WorkerPool` that renders (and recognises) in
+            worker processes, overlapping with this one; ``None`` renders here, one stage after
+            the other. The result is the same either way.
+        owned: closed with the loop (the workers :func:`~tlsim.loop.build` started for it alone).
 
     Public read-outs: :attr:`time_s`, :attr:`elapsed_s`, :attr:`progress_m`, :attr:`arrived`,
     :attr:`done`, :attr:`route`, :attr:`first_stop`, :meth:`governing`, :attr:`last_frame`,
     :meth:`judge_summary`, :meth:`npu_report`, :attr:`records`, :attr:`timings`.
     """
 
-    def __init__(self, world: EpisodeWorld, agent, sensing: Sensing, keep_frames: bool = False) -> None:
+    def __init__(
+        self, world: EpisodeWorld, agent, sensing: Sensing, keep_frames: bool = False, workers=None, owned=None
+    ) -> None:
         self.world, self.agent, self.sensing = world, agent, sensing
+        self.workers, self._owned = workers, owned
         self.hdmap = world.hdmap
         self.seed = world.seed
         self.keep_frames = keep_frames
         self.session: Optional[TrafficSession] = None
-        self.renderer: Optional[Renderer] = None
+        self.frames = None  # the episode's frame source (tlsim.loop.frames)
         self.ego: Optional[EgoVehicle] = None
-        self.last_frame: Optional[Frame] = None
+        self._last_frame = None
         self.first_stop: Optional[NextStop] = None
         self.route: list[str] = []
         self.records: list[StepRecord] = []
@@ -175,15 +185,18 @@ class ClosedLoop:
     def reset(self) -> None:
         """Start (or restart) the episode: SUMO, the renderer, the ego at its departure."""
         w = self.world
-        self.close()
+        self._end_episode()
+        if self.workers is not None and self.workers.broken:
+            raise WorkerError(
+                "this loop's worker processes were shut down (by close(), or a worker died)",
+                "build a new loop, or pass resources=Resources() to build() to keep workers across episodes",
+            )
         self.session = TrafficSession(w.scene, SessionConfig(seed=w.seed), ego=w.ego).start()
         if w.frames:
             try:
-                self.renderer = Renderer(
-                    w.hdmap, w.conditions, w.scene.spec.occluders, seed=w.seed, renderer=w.renderer, camera=w.camera
-                )
+                self.frames = self.workers.frames(w) if self.workers is not None else LocalFrames(self._renderer())
             except BaseException:
-                self.close()
+                self._end_episode()
                 raise
         self.localizer = Localizer(w.conditions.localization_noise, np.random.default_rng(w.seed + LOCALIZER_SALT))
         self.selector = EgoLaneSelector(w.camera, self.localizer.sigma, SelectorConfig())
@@ -196,7 +209,7 @@ class ClosedLoop:
         self.records = []
         self.timings = dict.fromkeys(STAGES, 0.0)
         self._pending = None
-        self.last_frame = None
+        self._last_frame = None
         self._fresh = True  # run() right after reset() need not start SUMO again
         self.route = self.session.ego_route
         self._place_ego()
@@ -223,13 +236,29 @@ class ClosedLoop:
         self.end_t = s.time_s + w.duration_s
         self._dt = s.step_length_s
 
+    def _renderer(self) -> Renderer:
+        w = self.world
+        return Renderer(
+            w.hdmap, w.conditions, w.scene.spec.occluders, seed=w.seed, renderer=w.renderer, camera=w.camera
+        )
+
+    def _end_episode(self) -> None:
+        frames, self.frames = self.frames, None
+        try:
+            if frames is not None:
+                frames.close()
+        finally:
+            if self.session is not None:
+                self.session.close()
+                self.session = None
+
     def close(self) -> None:
-        if self.renderer is not None:
-            self.renderer.close()
-            self.renderer = None
-        if self.session is not None:
-            self.session.close()
-            self.session = None
+        """End the episode; workers started for this loop alone stop too (safe to call twice)."""
+        try:
+            self._end_episode()
+        finally:
+            if self._owned is not None:
+                self._owned.close()
 
     def __enter__(self) -> "ClosedLoop":
         self.reset()
@@ -274,6 +303,14 @@ class ClosedLoop:
             or self.ego.finished
             or self.session.ego_arrived
         )
+
+    @property
+    def last_frame(self) -> Optional[Frame]:
+        """The latest camera frame (``None`` before the first or without rendering); waits for a render worker."""
+        frame = self._last_frame
+        if isinstance(frame, PendingFrame):
+            frame = self._last_frame = frame.result()
+        return frame
 
     def judge_summary(self) -> dict:
         """The judge's running summary: score, counts, route completion, events."""
@@ -345,7 +382,7 @@ class ClosedLoop:
         t_s = s.time_s
         tls = s.all_tls_states()
         # Reading every vehicle costs more than a SUMO step; only the renderer needs them.
-        vehicles = s.vehicles() if self.renderer is not None else []
+        vehicles = s.vehicles() if self.frames is not None else []
         leader = s.ego_leader(150.0)
         collided = bool(s.ego_collisions())
         t1 = time.perf_counter()
@@ -353,10 +390,9 @@ class ClosedLoop:
         cx, cy = ego.center_xy
         pose = Pose(cx, cy, 0.0, ego.yaw_rad)
         frame = None
-        if self.renderer is not None:
-            self.renderer.sync(vehicles, around_xy=(cx, cy))
+        if self.frames is not None:
             relevant = [h.id for h in stop.heads] if stop is not None else []
-            frame = self.renderer.capture(pose, t_s, tls, ego.speed_mps, relevant)
+            frame = self.frames.capture(vehicles, (cx, cy), pose, t_s, tls, ego.speed_mps, relevant)
         t2 = time.perf_counter()
         est = self.localizer.estimate(pose, self._dt)
         heads = list(stop.heads) if stop is not None else []
@@ -386,7 +422,7 @@ class ClosedLoop:
             sensed.detections,
             np.array(self.localizer.last_error, dtype=float),
         )
-        self.last_frame = frame
+        self._last_frame = frame
         return obs
 
     def _observation(self, t_s, stop, true_state, out: SelectorOutput, leader) -> Observation:
@@ -414,7 +450,9 @@ class ClosedLoop:
 
     def apply(self, accel_mps2: float) -> StepRecord:
         """Move the ego with ``accel_mps2`` [m/s^2], mirror it into SUMO and judge the step."""
-        return self._guard(self._apply, accel_mps2)
+        rec = self._guard(self._apply, accel_mps2)
+        rec.frame = materialize(rec.frame)
+        return rec
 
     def _apply(self, accel_mps2: float) -> StepRecord:
         p = self._pending
@@ -468,11 +506,24 @@ class ClosedLoop:
 
     def step(self) -> StepRecord:
         """One full step with the loop's own agent."""
+        rec = self._step()
+        rec.frame = materialize(rec.frame)
+        return rec
+
+    def _step(self) -> StepRecord:
+        # The record's frame may still be pending in a render worker.
         obs = self.observe()
         t = time.perf_counter()
         accel = checked_action(self.agent.act(obs), getattr(self.agent, "name", "agent"))
         self.timings["agent"] += time.perf_counter() - t
-        return self.apply(accel)
+        return self._guard(self._apply, accel)
+
+    def _deliver(self, rec: StepRecord, progress) -> None:
+        rec.frame = materialize(rec.frame)
+        if progress is not None:
+            progress(rec)
+        if not self.keep_frames:  # frames are large: the caller streams them (e.g. to video)
+            rec.frame, rec.vehicles = None, None
 
     def run(self, progress: Optional[Callable[[StepRecord], None]] = None) -> EpisodeResult:
         """Reset (unless just reset), run to the end, close; returns the result.
@@ -486,12 +537,18 @@ class ClosedLoop:
             self.reset()
         try:
             t_start = self.session.time_s
+            held = None
             while not self.done:
-                rec = self.step()
-                if progress is not None:
-                    progress(rec)
-                if not self.keep_frames:  # frames are large: the caller streams them (e.g. to video)
-                    rec.frame, rec.vehicles = None, None
+                rec = self._step()
+                if held is not None:
+                    self._deliver(held, progress)
+                # A frame a worker is still drawing is delivered after the next step, so the
+                # worker draws it while SUMO steps; the records reach ``progress`` in order.
+                held = rec if isinstance(rec.frame, PendingFrame) else None
+                if held is None:
+                    self._deliver(rec, progress)
+            if held is not None:
+                self._deliver(held, progress)
             sim = self.session.time_s - t_start
         finally:
             self.close()

@@ -22,9 +22,9 @@ from typing import Optional, Protocol
 import numpy as np
 
 from tlsim.hdmap.model import NextStop
+from tlsim.loop.frames import FrameLike, materialize
 from tlsim.recognition.pipeline import NpuPipeline, PipelineConfig
 from tlsim.render.camera import Pose
-from tlsim.render.renderer import Frame
 from tlsim.selector import EgoLaneSelector, SelectorOutput
 from tlsim.signals import SignalState
 
@@ -38,7 +38,8 @@ class Moment:
 
     Attributes:
         t_s: simulation time [s] (the frame's capture time).
-        frame: the rendered camera frame, or ``None`` when nothing is rendered.
+        frame: the rendered camera frame (a :class:`~tlsim.loop.frames.PendingFrame` while a render
+            worker draws it), or ``None`` when nothing is rendered.
         stop: the governing stop line (its heads as the selector's map has them), or ``None``.
         true_state: the governing signal's true state, or ``None`` without a stop line ahead.
         est_pose: the localization estimate of the ego pose.
@@ -47,7 +48,7 @@ class Moment:
     """
 
     t_s: float
-    frame: Optional[Frame]
+    frame: Optional[FrameLike]
     stop: Optional[NextStop]
     true_state: Optional[SignalState]
     est_pose: Pose
@@ -108,6 +109,8 @@ class CameraSensing:
     scored = True
 
     def __init__(self, recognizer, pipeline: Optional[PipelineConfig] = None, name: str = "camera") -> None:
+        if getattr(recognizer, "infer_async", None) is None:
+            recognizer = _InProcess(recognizer)
         self.recognizer, self.name = recognizer, name
         self.pipeline = NpuPipeline(recognizer, pipeline) if pipeline is not None else None
         self.selector: Optional[EgoLaneSelector] = None
@@ -160,6 +163,19 @@ class CameraSensing:
             "frames_processed": p.processed,
             "frames_dropped": p.dropped,
         }
+
+
+class _InProcess:
+    """A recognizer in this process: it is handed plain frames (a render worker's arrive pending)."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+
+    def __getattr__(self, name: str):
+        return getattr(self.inner, name)
+
+    def infer(self, frame) -> list:
+        return self.inner.infer(materialize(frame))
 
 
 class ErrorModelSensing:

@@ -20,6 +20,7 @@ from tlsim.scenes.schema import LocalizationNoise, Occluder
 RENDERERS = ("auto", "egl", "tiny")
 CHIPS = ("rv1126", "rv1126b")
 EGO_SOURCES = ("scene", "random")
+PIPELINES = ("auto", "on", "off")
 
 
 @dataclass(frozen=True)
@@ -112,6 +113,9 @@ class EpisodeSpec:
         extra_routes: SUMO route files added to the scene's (before them).
         traffic_scale: SUMO ``--scale`` of the scene's demand (``None``: the scene's).
         frames: render camera frames even when the perception needs none (``None``: when it does).
+        pipeline: ``auto`` (render, and run ViTLR, in worker processes whenever frames are
+            rendered), ``on`` or ``off`` (one process, one stage after the other). Both give the
+            same result (:mod:`tlsim.loop.workers`).
         outputs: what the recorder writes.
     """
 
@@ -137,6 +141,7 @@ class EpisodeSpec:
     extra_routes: tuple[str, ...] = ()
     traffic_scale: Optional[float] = None
     frames: Optional[bool] = None
+    pipeline: str = "auto"
     outputs: Outputs = field(default_factory=Outputs)
 
     def __post_init__(self) -> None:
@@ -169,6 +174,8 @@ class EpisodeSpec:
             bad(f"duration {self.duration_s} is not positive", "pass a duration in seconds > 0")
         if self.renderer not in RENDERERS:
             bad(f"renderer '{self.renderer}' is unknown", f"use one of: {', '.join(RENDERERS)}")
+        if self.pipeline not in PIPELINES:
+            bad(f"pipeline '{self.pipeline}' is unknown", f"use one of: {', '.join(PIPELINES)}")
         if self.ego_source not in EGO_SOURCES:
             bad(f"ego source '{self.ego_source}' is unknown", f"use one of: {', '.join(EGO_SOURCES)}")
         if not self.ego_approach_m > 0:

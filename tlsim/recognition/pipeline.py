@@ -10,7 +10,10 @@ have become available; the selector then works on the frame those results came f
 estimate and map heads at capture time), and the state's age includes the latency.
 
 The recognizer's output for a frame is computed when the NPU would start on it (so the model
-state matches what the chip would have seen); only its delivery is delayed.
+state matches what the chip would have seen); only its delivery is delayed. A recognizer with
+``infer_async(frame)`` (one in a worker process, :mod:`tlsim.loop.workers`) is asked at that
+moment and answers in the background; :meth:`NpuPipeline.poll` waits for an answer only when the
+timing model delivers it, so a latency of 0 waits within the same step.
 """
 
 from __future__ import annotations
@@ -89,7 +92,8 @@ class NpuPipeline:
     def _start(self, t_arrive: float, frame, context) -> None:
         start = max(t_arrive, self._busy_until)
         self._busy_until = start + self.latency_s
-        dets = self.recognizer.infer(frame)
+        infer_async = getattr(self.recognizer, "infer_async", None)
+        dets = infer_async(frame) if infer_async is not None else self.recognizer.infer(frame)
         self.processed += 1
         self._in_flight.append(Result(t_arrive - self.config.capture_delay_s, self._busy_until, dets, context))
 
@@ -118,5 +122,8 @@ class NpuPipeline:
         self._drain(t_s)
         out = []
         while self._in_flight and self._in_flight[0].t_ready_s <= t_s + 1e-9:
-            out.append(self._in_flight.popleft())
+            res = self._in_flight.popleft()
+            if hasattr(res.detections, "result"):  # an answer still on its way from a worker
+                res.detections = res.detections.result()
+            out.append(res)
         return out

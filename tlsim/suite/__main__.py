@@ -44,6 +44,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--update-baseline", action="store_true", help="write this run's outcomes into --baseline")
     p.add_argument("--fresh", action="store_true", help="ignore finished results in --out and rerun every case")
     p.add_argument("--no-video", action="store_true", help="do not rerun failing cases to record their video")
+    p.add_argument(
+        "--pipeline",
+        default="auto",
+        choices=["auto", "on", "off"],
+        help="each case's loop: auto/on renders and runs ViTLR in worker processes, off in one (the same results)",
+    )
     return p
 
 
@@ -66,6 +72,7 @@ def main(argv: list[str] | None = None) -> int:
                 update_baseline=args.update_baseline,
                 fresh=args.fresh,
                 video_on_failure=not args.no_video,
+                pipeline=args.pipeline,
             )
         )
     except TlsimError as err:

@@ -42,14 +42,21 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
     threading.Thread(target=watch, name="tlsim-parent-watch", daemon=True).start()
 
 
-def run_inline(cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True) -> None:
+def run_inline(
+    cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True, pipeline="auto"
+) -> None:
     """Run ``cases`` one after another in this process (for debugging and for tests that patch code)."""
     for _name, path in cases:
-        on_result(worker.run_case_file(path, out, video_on_failure))
+        on_result(worker.run_case_file(path, out, video_on_failure, pipeline))
 
 
 def run_local(
-    cases: Sequence[tuple[str, str]], out: str, workers: int, on_result: OnResult, video_on_failure: bool = True
+    cases: Sequence[tuple[str, str]],
+    out: str,
+    workers: int,
+    on_result: OnResult,
+    video_on_failure: bool = True,
+    pipeline: str = "auto",
 ) -> None:
     """Run ``cases`` (``(name, case_path)`` pairs) in ``workers`` spawned processes."""
     pending = list(cases)
@@ -62,7 +69,8 @@ def run_local(
             initargs=(os.getpid(),),
         ) as pool:
             futures = {
-                pool.submit(worker.run_case_file, path, out, video_on_failure): (name, path) for name, path in pending
+                pool.submit(worker.run_case_file, path, out, video_on_failure, pipeline): (name, path)
+                for name, path in pending
             }
             done: set = set()
             try:
@@ -97,6 +105,7 @@ def run_ray(
     on_result: OnResult,
     address: Optional[str] = None,
     video_on_failure: bool = True,
+    pipeline: str = "auto",
 ) -> None:
     """Run ``cases`` as Ray tasks, one CPU each; ``address`` names a cluster, else a local Ray is started.
 
@@ -115,7 +124,7 @@ def run_ray(
         started = True
     try:
         task = ray.remote(num_cpus=1, max_retries=0)(worker.run_case_file)
-        refs = {task.remote(path, out, video_on_failure): (name, path) for name, path in cases}
+        refs = {task.remote(path, out, video_on_failure, pipeline): (name, path) for name, path in cases}
         remaining = list(refs)
         while remaining:
             ready, remaining = ray.wait(remaining, num_returns=1)

@@ -33,6 +33,7 @@ class SuiteOptions:
     update_baseline: bool = False
     fresh: bool = False
     video_on_failure: bool = True
+    pipeline: str = "auto"
     quiet: bool = False
 
 
@@ -122,11 +123,19 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
 
     if todo:
         if opts.backend == "inline":
-            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure)
+            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure, opts.pipeline)
         elif opts.backend == "ray":
-            backends.run_ray(todo, str(out.resolve()), opts.workers, on_result, opts.ray_address, opts.video_on_failure)
+            backends.run_ray(
+                todo,
+                str(out.resolve()),
+                opts.workers,
+                on_result,
+                opts.ray_address,
+                opts.video_on_failure,
+                opts.pipeline,
+            )
         else:
-            backends.run_local(todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure)
+            backends.run_local(todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure, opts.pipeline)
     ordered = [results[c.name] for c in cases if c.name in results]
     base = bl.load_baseline(opts.baseline)
     regs = bl.regressions(ordered, base)

@@ -16,8 +16,7 @@ import numpy as np
 
 from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_bytes
-from tlsim.loop import EpisodeSpec, build, record
-from tlsim.loop.build import make_recognizer_for
+from tlsim.loop import EpisodeSpec, Resources, build, record
 from tlsim.loop.names import uses_backend, uses_camera
 from tlsim.suite import checks
 from tlsim.suite.case import METRICS, Case, check_expectation, load_case
@@ -26,6 +25,21 @@ from tlsim.suite.scenario import Evidence, spec_from_case
 #: Status values of a result.
 PASS, FAIL, SKIPPED, ERROR = "pass", "fail", "skipped", "error"
 THUMB_W, THUMB_H = 320, 192
+
+
+_RESOURCES: dict = {}
+
+
+def resources() -> Resources:
+    """This process's scenes, maps, recognizers and loop workers, kept from case to case.
+
+    A suite worker runs many cases: the recognizer (the RKNN build takes a minute) and the loop's
+    worker processes are started once, and each episode resets them, which gives the same
+    result as starting afresh.
+    """
+    if "res" not in _RESOURCES:
+        _RESOURCES["res"] = Resources()
+    return _RESOURCES["res"]
 
 
 def case_dir(out: Path, name: str) -> Path:
@@ -37,13 +51,16 @@ def comparable(result: dict) -> dict:
     return {k: v for k, v in result.items() if k not in ("wall_s",)}
 
 
-def run_case_file(case_path: str, out: str, video_on_failure: bool = True) -> dict:
+def run_case_file(case_path: str, out: str, video_on_failure: bool = True, pipeline: str = "auto") -> dict:
     """Backend entry point: load the case at ``case_path`` and run it (see :func:`run_case`)."""
-    return run_case(load_case(case_path), Path(out), video_on_failure)
+    return run_case(load_case(case_path), Path(out), video_on_failure, pipeline)
 
 
-def run_case(case: Case, out: Path, video_on_failure: bool = True) -> dict:
-    """Run ``case``; never raises for a case's own problem (that is an ``error`` result)."""
+def run_case(case: Case, out: Path, video_on_failure: bool = True, pipeline: str = "auto") -> dict:
+    """Run ``case``; never raises for a case's own problem (that is an ``error`` result).
+
+    ``pipeline``: the loop's :attr:`~tlsim.loop.EpisodeSpec.pipeline` (the same result either way).
+    """
     t0 = time.perf_counter()
     spec = case.spec
     base = {
@@ -63,29 +80,23 @@ def run_case(case: Case, out: Path, video_on_failure: bool = True) -> dict:
     }
     folder = case_dir(out, spec.name)
     try:
-        episode = spec_from_case(case, str(folder))
+        episode = replace(spec_from_case(case, str(folder)), pipeline=pipeline)
         base["perception"] = episode.perception
         base["backend"] = episode.backend if uses_backend(episode.perception) else None
-        recognizer = make_recognizer_for(episode) if uses_camera(episode.perception) else None
+        result = _episode(case, episode)
+        if result["status"] == FAIL and video_on_failure and uses_camera(episode.perception):
+            # Same seed, same episode: the rerun only adds the video a person needs to see the failure.
+            result = _episode(case, replace(episode, outputs=replace(episode.outputs, video=True)))
     except TlsimError as err:
         if "no trained weights" in str(err):
             return {**base, "status": SKIPPED, "reasons": [f"model not available: {err.problem}"], "wall_s": 0.0}
         return {**base, "status": ERROR, "reasons": [str(err)], "wall_s": round(time.perf_counter() - t0, 3)}
-    try:
-        result = _episode(case, episode, recognizer)
-        if result["status"] == FAIL and video_on_failure and recognizer is not None:
-            # Same seed, same episode: the rerun only adds the video a person needs to see the failure.
-            result = _episode(
-                case, replace(episode, outputs=replace(episode.outputs, video=True)), make_recognizer_for(episode)
-            )
-    except TlsimError as err:
-        return {**base, "status": ERROR, "reasons": [str(err)], "wall_s": round(time.perf_counter() - t0, 3)}
     return {**base, **result, "wall_s": round(time.perf_counter() - t0, 3)}
 
 
-def _episode(case: Case, episode: EpisodeSpec, recognizer) -> dict:
+def _episode(case: Case, episode: EpisodeSpec) -> dict:
     spec = case.spec
-    loop = build(episode, recognizer=recognizer)
+    loop = build(episode, resources=resources())
     ev = Evidence(loop.hdmap)
     title = f"{spec.name}: {loop.world.scene.name} seed {spec.seed} {spec.agent}/{episode.perception}"
     result, _ = record(loop, episode, hooks=[ev], title=title)

@@ -1,0 +1,180 @@
+"""The pipelined loop: the same report as the sequential one, and workers that never outlive it."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from tlsim.errors import TlsimError
+from tlsim.loop import EgoOverride, EpisodeSpec, Resources, build, episode_report
+from tlsim.loop.frames import SHM_PREFIX
+from tlsim.loop.workers import WorkerError
+
+SHM = Path("/dev/shm")
+pytestmark = pytest.mark.skipif(not SHM.is_dir(), reason="needs /dev/shm (Linux) to check for leaked shared memory")
+
+
+def _spec(perception, pipeline, duration_s=5.0, backend="onnx"):
+    return EpisodeSpec(
+        scene="cross4",
+        agent="stop_line",
+        perception=perception,
+        backend=backend,
+        seed=0,
+        duration_s=duration_s,
+        pipeline=pipeline,
+        ego=EgoOverride(depart_s=34.0, depart_pos_m=170.0),  # 116 m before the line, 1 s into red
+    )
+
+
+def _comparable(spec, result, loop) -> str:
+    report = episode_report(spec, result, loop)
+    for key in ("wall_s", "realtime_factor", "timings_s"):
+        report.pop(key)
+    return json.dumps(report, sort_keys=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # A zombie has exited; only its parent's wait() is missing.
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.is_file() and stat.read_text().split(") ")[-1][0] != "Z"
+
+
+def _leaked(pid: int) -> list:
+    return sorted(p.name for p in SHM.glob(f"{SHM_PREFIX}{pid}-*"))
+
+
+@pytest.mark.parametrize("perception", ["gt-boxes", "vitlr3"])
+def test_pipelined_report_equals_sequential(perception):
+    reports, detections = {}, {}
+    for mode in ("off", "on"):
+        spec = _spec(perception, mode)
+        loop = build(spec)
+        assert (loop.workers is not None) == (mode == "on")
+        result = loop.run()
+        reports[mode] = _comparable(spec, result, loop)
+        detections[mode] = [[(d.box, d.state, d.score) for d in r.detections] for r in result.records]
+    assert reports["on"] == reports["off"]
+    assert detections["on"] == detections["off"]
+    assert any(detections["on"])  # the comparison saw detections, not only empty frames
+
+
+def test_workers_stop_at_the_end_of_an_episode_and_free_the_shared_memory():
+    before = _leaked(os.getpid())
+    loop = build(_spec("vitlr3", "on", duration_s=1.0))
+    pids = loop.workers.pids
+    assert len(pids) == 2 and all(_alive(p) for p in pids)
+    loop.reset()
+    assert len(_leaked(os.getpid())) == len(before) + 1  # the frame ring exists while the episode runs
+    loop.run()
+    assert not any(_alive(p) for p in pids)
+    assert _leaked(os.getpid()) == before
+
+
+class _Boom:
+    name = "boom"
+
+    def __init__(self, exc, after_steps=5):
+        self.exc, self.after, self.steps = exc, after_steps, 0
+
+    def reset(self):
+        self.steps = 0
+
+    def act(self, obs):
+        self.steps += 1
+        if self.steps > self.after:
+            raise self.exc
+        return 0.0
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("planner bug"), KeyboardInterrupt()])
+def test_workers_stop_when_the_episode_raises(exc):
+    before = _leaked(os.getpid())
+    loop = build(_spec("vitlr3", "on", duration_s=5.0), agent=_Boom(exc))
+    pids = loop.workers.pids
+    with pytest.raises(type(exc)):
+        loop.run()
+    assert not any(_alive(p) for p in pids)
+    assert _leaked(os.getpid()) == before
+
+
+def test_shared_workers_outlive_episodes_until_resources_close():
+    before = _leaked(os.getpid())
+    with Resources() as res:
+        first = build(_spec("gt-boxes", "on", duration_s=1.0), resources=res)
+        first.run()
+        pids = first.workers.pids
+        assert all(_alive(p) for p in pids)  # kept for the next episode
+        second = build(_spec("gt-boxes", "on", duration_s=1.0), resources=res)
+        assert second.workers.pids == pids
+        second.run()
+    assert not any(_alive(p) for p in pids)
+    assert _leaked(os.getpid()) == before
+
+
+def test_a_dead_render_worker_is_a_clear_error():
+    before = _leaked(os.getpid())
+    loop = build(_spec("gt-boxes", "on", duration_s=5.0))
+    loop.reset()
+    for _ in range(3):
+        loop.step()
+    os.kill(loop.workers.render.pid, signal.SIGKILL)
+    with pytest.raises(WorkerError, match="the render worker died"):
+        for _ in range(10):
+            loop.step()
+    loop.close()
+    assert _leaked(os.getpid()) == before
+
+
+def test_closed_loop_with_its_own_workers_cannot_be_reset_after_close():
+    loop = build(_spec("gt-boxes", "on", duration_s=1.0))
+    loop.run()
+    with pytest.raises(TlsimError, match="shut down"):
+        loop.reset()
+
+
+def test_ctrl_c_stops_the_workers(tmp_path):
+    """Ctrl-C in a terminal reaches the whole process group; the workers leave with the main process."""
+    script = tmp_path / "episode.py"
+    script.write_text(
+        textwrap.dedent(
+            """
+            import sys
+            from tlsim.loop import EpisodeSpec, build
+            loop = build(EpisodeSpec(scene="cross4", perception="vitlr3", backend="onnx", duration_s=300.0, pipeline="on"))
+            print(*loop.workers.pids, flush=True)
+            loop.run()
+            """
+        )
+    )
+    proc = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        pids = [int(p) for p in proc.stdout.readline().split()]
+        assert len(pids) == 2
+        time.sleep(3.0)  # inside the episode
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(60) != 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    deadline = time.monotonic() + 10
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(_alive(p) for p in pids)
+    assert _leaked(proc.pid) == []
