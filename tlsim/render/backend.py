@@ -7,8 +7,9 @@ truth are computed from them in numpy (see :mod:`tlsim.render.renderer`).
 
 Renderers: ``egl`` (pybullet's eglRenderer plugin over Mesa's software rasterizer, or a
 GPU) and ``tiny`` (TinyRenderer, CPU). Measured on this 2-core machine at 640x384 without a
-segmentation mask: EGL about 21 ms, TinyRenderer about 54 ms per frame, so ``auto`` picks
-EGL when the plugin loads and falls back to TinyRenderer.
+segmentation mask: EGL about 17 ms on cross4 (with the plugin's shadow map cut to 1024 texels,
+see :mod:`tlsim.render.egl_shadow`; 27 ms with its own 4096), TinyRenderer about 54 ms per frame
+on a simple scene, so ``auto`` picks EGL when the plugin loads and falls back to TinyRenderer.
 """
 
 from __future__ import annotations
@@ -23,10 +24,12 @@ import zlib
 from dataclasses import dataclass
 from typing import Iterable, Literal, Optional
 
+import cv2
 import numpy as np
 
 from tlsim.errors import TlsimError
 from tlsim.render.camera import TINY_RENDERER_OFFSET_PX, Camera, Pose
+from tlsim.render.egl_shadow import small_shadow_map
 from tlsim.render.world import MATERIALS, WorldLayout
 
 RendererName = Literal["auto", "egl", "tiny"]
@@ -105,6 +108,7 @@ class PybulletScene:
             raise TlsimError("pybullet could not open a DIRECT connection", "check the pybullet installation")
         self.renderer_name = "tiny"
         self._plugin = -1
+        self._plugin_path: Optional[str] = None
         if renderer in ("auto", "egl"):
             self._plugin = self._load_egl()
             if self._plugin >= 0:
@@ -130,9 +134,10 @@ class PybulletScene:
         loader = pkgutil.get_loader("eglRenderer")
         if loader is None:
             return -1
+        self._plugin_path = loader.get_filename()
         try:
             with _quiet_stdout():
-                return p.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=self.client)
+                return p.loadPlugin(self._plugin_path, "_eglRendererPlugin", physicsClientId=self.client)
         except Exception:
             return -1
 
@@ -277,8 +282,8 @@ class PybulletScene:
         cam = self.camera
         w, h = cam.intrinsics.width_px, cam.intrinsics.height_px
         renderer = p.ER_BULLET_HARDWARE_OPENGL if self.renderer_name == "egl" else p.ER_TINY_RENDERER
-        if not self._warm:  # the EGL plugin prints its GL strings on the first render
-            with _quiet_stdout():
+        if not self._warm:  # the EGL plugin prints its GL strings and sizes its shadow map on the first render
+            with _quiet_stdout(), small_shadow_map(self._plugin_path if self.renderer_name == "egl" else None):
                 p.getCameraImage(8, 8, renderer=renderer, physicsClientId=self.client)
             self._warm = True
         out = p.getCameraImage(
@@ -295,10 +300,14 @@ class PybulletScene:
             lightSpecularCoeff=0.02,
             physicsClientId=self.client,
         )
-        rgb = np.asarray(out[2], dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
+        # a contiguous RGB copy: cv2 and numpy passes over a strided RGBA view are several times slower
+        rgb = cv2.cvtColor(np.asarray(out[2], dtype=np.uint8).reshape(h, w, 4), cv2.COLOR_RGBA2RGB)
         zbuf = np.asarray(out[3], dtype=np.float32).reshape(h, w)
         n, f = self.near_m, self.far_m
+        # metric depth f n / (f - (f - n) z) in float32, in one buffer
+        depth = np.multiply(zbuf, np.float32(f - n))
+        np.subtract(np.float32(f), depth, out=depth)
         with np.errstate(divide="ignore"):
-            depth = (f * n / (f - (f - n) * zbuf)).astype(np.float32)
+            np.divide(np.float32(f * n), depth, out=depth)
         depth[zbuf >= 0.99999] = np.inf
         return Capture(rgb, depth)

@@ -259,6 +259,9 @@ class Camera:
     def __init__(self, intrinsics: CameraIntrinsics | None = None, mount: CameraMount | None = None) -> None:
         self.intrinsics = intrinsics if intrinsics is not None else CameraIntrinsics()
         self.mount = mount if mount is not None else CameraMount()
+        # ``(pose, mount, R, position)`` of the last pose: a frame projects dozens of point sets from one
+        # pose. One tuple, replaced whole, so that threads sharing the camera never see a torn entry.
+        self._extrinsics: tuple | None = None
 
     def __repr__(self) -> str:
         return f"Camera({self.intrinsics!r}, {self.mount!r})"
@@ -267,8 +270,12 @@ class Camera:
 
     def world_from_camera(self, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
         """``(R_world_optical (3, 3), camera position in world (3,) [m])``."""
-        r_wb = pose.rotation()
-        return r_wb @ self.mount.rotation(), pose.position() + r_wb @ self.mount.offset()
+        cached, mount = self._extrinsics, self.mount
+        if cached is None or cached[0] != pose or cached[1] != mount:
+            r_wb = pose.rotation()
+            cached = (pose, mount, r_wb @ mount.rotation(), pose.position() + r_wb @ mount.offset())
+            self._extrinsics = cached
+        return cached[2].copy(), cached[3].copy()
 
     def camera_position_world(self, pose: Pose) -> np.ndarray:
         """Lens centre in the world (3,) [m]."""
@@ -352,6 +359,14 @@ class Camera:
             )
         n = len(corners)
         p_c = self.world_to_camera(corners.reshape(-1, 3), pose).reshape(n, 8, 3)
+        k = self.intrinsics
+        if (p_c[..., 2] > near_m).all():
+            # nothing to clip: the corners alone give the extent (the same numbers as the general path)
+            u = k.fx * p_c[..., 0] / p_c[..., 2] + k.cx
+            v = k.fy * p_c[..., 1] / p_c[..., 2] + k.cy
+            with np.errstate(invalid="ignore"):
+                raw = np.stack([np.nanmin(u, 1), np.nanmin(v, 1), np.nanmax(u, 1), np.nanmax(v, 1)], axis=1)
+            return self._clip_boxes(raw, np.ones(n, bool), np.ones(n, bool))
 
         ia, ib = np.triu_indices(8, k=1)
         a, b = p_c[:, ia], p_c[:, ib]  # (N, 28, 3) corner pairs
@@ -363,14 +378,13 @@ class Camera:
         pts = np.concatenate([p_c, cut], axis=1)
         valid = np.concatenate([p_c[..., 2] > near_m, crosses], axis=1)
 
-        k = self.intrinsics
         z = np.where(valid, pts[..., 2], 1.0)
         u = np.where(valid, k.fx * pts[..., 0] / z + k.cx, np.nan)
         v = np.where(valid, k.fy * pts[..., 1] / z + k.cy, np.nan)
         any_valid = valid.any(axis=1)
-        with np.errstate(invalid="ignore"):
-            raw = np.full((n, 4), np.nan)
-            if any_valid.any():
+        raw = np.full((n, 4), np.nan)
+        if any_valid.any():
+            with np.errstate(invalid="ignore"):
                 raw[any_valid] = np.stack(
                     [
                         np.nanmin(u[any_valid], axis=1),
@@ -380,6 +394,12 @@ class Camera:
                     ],
                     axis=1,
                 )
+        return self._clip_boxes(raw, any_valid, (p_c[..., 2] > near_m).all(axis=1))
+
+    def _clip_boxes(self, raw: np.ndarray, any_valid: np.ndarray, all_front: np.ndarray) -> BoxProjection:
+        """Boxes ``raw (N, 4)`` [px] (NaN rows: nothing in front) clipped to the image, with their flags."""
+        k = self.intrinsics
+        with np.errstate(invalid="ignore"):
             boxes = np.stack(
                 [
                     np.clip(raw[:, 0], 0.0, k.width_px),
@@ -391,7 +411,7 @@ class Camera:
             )
             in_view = any_valid & (boxes[:, 2] > boxes[:, 0]) & (boxes[:, 3] > boxes[:, 1])
             fully = (
-                (p_c[..., 2] > near_m).all(axis=1)
+                all_front
                 & (raw[:, 0] >= 0.0)
                 & (raw[:, 1] >= 0.0)
                 & (raw[:, 2] <= k.width_px)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Mapping, Optional
 
 import cv2
 import numpy as np
@@ -96,11 +97,14 @@ class HeadView:
     center_uv: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
-def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
-    """Heads whose front faces the camera, lie within range and project into the image."""
+def head_views(camera: Camera, pose: Pose, heads, corners: Optional[Mapping[str, np.ndarray]] = None) -> list[HeadView]:
+    """Heads whose front faces the camera, lie within range and project into the image.
+
+    ``corners`` may hold each head's :meth:`~tlsim.hdmap.model.SignalHead.corners` by id (they are static).
+    """
     cam_pos = camera.camera_position_world(pose)
     out = []
-    for head in heads:
+    for head in _maybe_in_view(cam_pos, heads):
         pos = np.array(head.position)
         to_cam = cam_pos - pos
         dist = float(np.linalg.norm(to_cam))
@@ -109,11 +113,11 @@ def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
         facing = np.array([math.cos(head.yaw_rad), math.sin(head.yaw_rad), 0.0])
         if float(np.dot(facing, to_cam / dist)) < FACING_MIN_COS:
             continue  # seen from the side or back: no readable lamps
-        corners = head.corners()
-        uv, depth, front = camera.project(corners, pose)
+        box_corners = corners[head.id] if corners is not None else head.corners()
+        uv, depth, front = camera.project(box_corners, pose)
         if not front.all():
             continue
-        proj = camera.project_box(corners, pose)
+        proj = camera.project_box(box_corners, pose)
         if not bool(proj.in_view[0]):
             continue
         hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
@@ -122,6 +126,22 @@ def head_views(camera: Camera, pose: Pose, heads) -> list[HeadView]:
             HeadView(head.id, proj.boxes_px[0], hull, float(c_depth[0]), dist, not bool(proj.fully_in_view[0]), c_uv[0])
         )
     return out
+
+
+def _maybe_in_view(cam_pos: np.ndarray, heads) -> list:
+    """The heads not clearly out of range or facing away: a vectorised pre-filter with a margin, so that
+    the exact per-head tests of :func:`head_views` alone decide every case near a threshold."""
+    heads = list(heads)
+    if len(heads) < 2:
+        return heads
+    to_cam = cam_pos - np.array([h.position for h in heads], dtype=np.float64)
+    dist = np.sqrt(np.einsum("ij,ij->i", to_cam, to_cam))
+    yaw = np.array([h.yaw_rad for h in heads])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        facing = (np.cos(yaw) * to_cam[:, 0] + np.sin(yaw) * to_cam[:, 1]) / dist
+    margin = 1e-6
+    keep = (dist <= MAX_RANGE_M + margin) & (dist >= 1.0 - margin) & ~(facing < FACING_MIN_COS - margin)
+    return [h for h, k in zip(heads, keep) if k]
 
 
 def visibility(view: HeadView, depth_m: np.ndarray, tolerance_m: float = 0.6) -> tuple[float, int, int]:

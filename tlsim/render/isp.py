@@ -78,6 +78,7 @@ def bloom(
     strength: float = 0.3,
     radius_px: float = 4.0,
     spill: float = 0.3,
+    inplace: bool = False,
 ) -> np.ndarray:
     """Saturation spill of overexposed lamps: white cores, halos in the lamp colour.
 
@@ -93,21 +94,26 @@ def bloom(
         img: exposed linear image (H, W, 3).
         lamp_mask: (H, W) bool of lit lamp pixels; None lets every saturated pixel bloom.
         lamp_colors: halo hue, (3,) or (H, W, 3); None takes the hue from ``img`` itself.
+        inplace: add the bloom to ``img`` itself instead of a copy.
     """
     img = _check_image(img, "img")
     h, w, _ = img.shape
-    # elementwise maxima: several times faster than img.max(axis=2) over a length-3 axis
-    peak = np.maximum(np.maximum(img[..., 0], img[..., 1]), img[..., 2])
-    source = peak > threshold
-    if lamp_mask is not None:
-        source &= _check_mask(lamp_mask, (h, w))
+    mask = None if lamp_mask is None else _check_mask(lamp_mask, (h, w))
     colors = None if lamp_colors is None else np.asarray(lamp_colors, dtype=np.float32)
     if colors is not None and colors.shape not in ((3,), (h, w, 3)):
         raise ConfigError(
             f"lamp_colors has shape {colors.shape}, expected (3,) or ({h}, {w}, 3)",
             "pass one RGB colour or one per pixel",
         )
-    rows, cols = np.nonzero(source.any(axis=1))[0], np.nonzero(source.any(axis=0))[0]
+    # sources lie inside the lamp mask: look for them in its bounding box only
+    box = (0, h, 0, w) if mask is None else _bounding_box(mask)
+    if box is None:
+        return img
+    r0, r1, c0, c1 = box
+    source = _peak(img[r0:r1, c0:c1]) > threshold
+    if mask is not None:
+        source &= mask[r0:r1, c0:c1]
+    rows, cols = np.nonzero(source.any(axis=1))[0] + r0, np.nonzero(source.any(axis=0))[0] + c0
     if len(rows) == 0:
         return img
     # work in the lamps' bounding box grown by 3 sigma of the wide lobe: lamps are a few
@@ -116,18 +122,36 @@ def bloom(
     v0, v1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h)
     u0, u1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w)
     crop = img[v0:v1, u0:u1]
-    excess = np.where(source[v0:v1, u0:u1], peak[v0:v1, u0:u1] - threshold, 0.0)
+    peak = _peak(crop)
+    source = peak > threshold
+    if mask is not None:
+        source &= mask[v0:v1, u0:u1]
+    excess = np.where(source, peak - threshold, 0.0)
     excess = excess.astype(np.float32)[..., None]
     if colors is None:
-        scattered = crop * (excess / np.maximum(peak[v0:v1, u0:u1, None], 1e-12))
+        scattered = crop * (excess / np.maximum(peak[..., None], 1e-12))
     else:
         if colors.ndim == 3:
             colors = colors[v0:v1, u0:u1]
         scattered = excess * (colors / np.maximum(colors.max(axis=-1, keepdims=True), 1e-12))
     halo = 0.7 * cv2.GaussianBlur(scattered, (0, 0), radius_px) + 0.3 * _wide_blur(scattered, 3.0 * radius_px)
-    out = img.copy()
+    out = img if inplace else img.copy()
     out[v0:v1, u0:u1] += spill * excess + strength * halo
     return out
+
+
+def _peak(img: np.ndarray) -> np.ndarray:
+    """Brightest channel: elementwise maxima, several times faster than ``img.max(axis=2)``."""
+    return np.maximum(np.maximum(img[..., 0], img[..., 1]), img[..., 2])
+
+
+def _bounding_box(mask: np.ndarray) -> tuple[int, int, int, int] | None:
+    """``(row0, row1, col0, col1)`` (ends exclusive) of the true pixels of ``mask``, or None."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if len(rows) == 0:
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
 
 
 def _wide_blur(img: np.ndarray, sigma_px: float, factor: int = 4) -> np.ndarray:
@@ -261,19 +285,42 @@ def motion_blur(
     if streak_px < 0.1:  # below a tenth of a pixel nothing visible happens; keep it exact
         return img
     n = int(min(max(math.ceil(streak_px), 2), max_samples))
-    acc = np.zeros_like(img)
+    acc = np.empty_like(img)
+    sample = np.empty_like(img)
     for k in range(n):
         s = 1.0 + scale * (k + 0.5) / n
         # inverse map: dst(x) = src(f + (x - f) / s); the -0.5 moves to pixel-centre indexing
         m = np.array([[1 / s, 0, (fu - 0.5) * (1 - 1 / s)], [0, 1 / s, (fv - 0.5) * (1 - 1 / s)]])
-        acc += cv2.warpAffine(
+        cv2.warpAffine(
             img,
             m,
             (w, h),
+            dst=acc if k == 0 else sample,
             flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
             borderMode=cv2.BORDER_REPLICATE,
         )
-    return acc / n
+        if k:
+            acc += sample
+    acc /= np.float32(n)
+    return acc
+
+
+def noise_seed(rng: np.random.Generator) -> int:
+    """The one draw from ``rng`` that seeds a frame's sensor noise (see :func:`standard_normal`)."""
+    return int(rng.integers(0, 2**31 - 1))
+
+
+def standard_normal(seed: int, shape: tuple[int, ...]) -> np.ndarray:
+    """A float32 field of standard normal samples from OpenCV's generator seeded with ``seed``.
+
+    OpenCV's generator is several times faster than numpy's for a full frame and just as
+    deterministic; its state is per thread, so the field can be drawn on a worker thread (the
+    renderer draws it while pybullet renders the frame) and is the same on every thread.
+    """
+    cv2.setRNGSeed(int(seed))
+    out = np.empty(shape, np.float32)
+    cv2.randn(out, 0.0, 1.0)
+    return out
 
 
 def sensor_noise(
@@ -283,12 +330,17 @@ def sensor_noise(
     *,
     shot_noise_dn: float = 2.0,
     read_noise_dn: float = 0.5,
+    normal: np.ndarray | None = None,
 ) -> np.ndarray:
     """Gaussian approximation of shot and read noise.
 
     ``var = (shot/255)^2 * G * signal + (read/255 * G)^2`` with ``G = 10**(gain_db/20)``:
     ``shot_noise_dn`` is the shot-noise std at full scale and unity gain, and both grow with gain
     because fewer electrons make the same output level.
+
+    Args:
+        normal: the frame's standard normal field, ``standard_normal(noise_seed(rng), img.shape)``
+            drawn ahead; it is overwritten by the result. None draws it here, from ``rng``.
     """
     img = _check_image(img, "img")
     g = 10.0 ** (gain_db / 20.0)
@@ -296,11 +348,14 @@ def sensor_noise(
     std *= np.float32((shot_noise_dn / 255.0) ** 2 * g)
     std += np.float32((read_noise_dn / 255.0 * g) ** 2)
     np.sqrt(std, out=std)
-    # OpenCV's generator, seeded from ``rng``, is several times faster than numpy's for a
-    # full frame and just as deterministic.
-    cv2.setRNGSeed(int(rng.integers(0, 2**31 - 1)))
-    noise = np.empty(img.shape, np.float32)
-    cv2.randn(noise, 0.0, 1.0)
+    if normal is None:
+        normal = standard_normal(noise_seed(rng), img.shape)
+    elif normal.shape != img.shape or normal.dtype != np.float32:
+        raise ConfigError(
+            f"normal is {normal.dtype} {normal.shape}, expected float32 {img.shape}",
+            "pass standard_normal(noise_seed(rng), img.shape), or None",
+        )
+    noise = normal
     noise *= std
     noise += img
     return noise
@@ -311,8 +366,10 @@ def tonemap(img: np.ndarray, gamma: float = 2.2, highlight_clip: float = 1.0) ->
     img = _check_image(img, "img")
     # A 4096-entry lookup table instead of a per-pixel power: same curve to within 1 DN.
     lut = _tone_lut(float(gamma))
-    idx = np.clip(img * np.float32(4095.0 / highlight_clip), 0.0, 4095.0).astype(np.int16)
-    return lut[idx]
+    idx = img * np.float32(4095.0 / highlight_clip)
+    np.clip(idx, 0.0, 4095.0, out=idx)
+    # np.take with a uint16 index is 3x faster than fancy indexing with an int16 one
+    return np.take(lut, idx.astype(np.uint16))
 
 
 _TONE_LUTS: dict[float, np.ndarray] = {}
@@ -435,6 +492,7 @@ class Isp:
         ego_speed_mps: float = 0.0,
         sun_uv: tuple[float, float] | None = None,
         sun_strength: float = 0.0,
+        normal: np.ndarray | None = None,
     ) -> np.ndarray:
         """Run one frame through the pipeline (order in the module docstring).
 
@@ -447,6 +505,7 @@ class Isp:
             exposure_s: exposure time [s] (motion-blur length).
             ego_speed_mps: forward ego speed [m/s].
             sun_uv, sun_strength: from :func:`sun_in_view`; None / 0 = no sun.
+            normal: the frame's noise field drawn ahead (see :func:`sensor_noise`); None = draw it here.
 
         Returns:
             uint8 (H, W, 3) RGB frame.
@@ -466,10 +525,13 @@ class Isp:
                 strength=p.bloom_strength,
                 radius_px=p.bloom_radius_px,
                 spill=p.bloom_spill,
+                inplace=True,  # ``img`` is apply_exposure's new array
             )
         if p.blur_sigma_px > 0:
             img = cv2.GaussianBlur(img, (0, 0), p.blur_sigma_px)
         img = motion_blur(img, ego_speed_mps, exposure_s, depth_m=p.motion_blur_depth_m)
-        img = sensor_noise(img, gain_db, rng, shot_noise_dn=p.shot_noise_dn, read_noise_dn=p.read_noise_dn)
+        img = sensor_noise(
+            img, gain_db, rng, shot_noise_dn=p.shot_noise_dn, read_noise_dn=p.read_noise_dn, normal=normal
+        )
         out = tonemap(img, p.gamma, p.highlight_clip)
         return out if p.jpeg_quality is None else jpeg(out, p.jpeg_quality)

@@ -15,6 +15,8 @@ One :class:`Renderer` per process (it owns a pybullet connection). Per frame:
 from __future__ import annotations
 
 import math
+import threading
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Optional, Sequence
 
@@ -28,7 +30,7 @@ from tlsim.render.backend import PybulletScene, RendererName
 from tlsim.render.camera import Camera, Pose
 from tlsim.render.conditions import realise
 from tlsim.render.exposure import ExposureSample
-from tlsim.render.isp import Isp, IspParams, sun_in_view
+from tlsim.render.isp import Isp, IspParams, noise_seed, standard_normal, sun_in_view
 from tlsim.render.lamps import LAMP_RGB, LENS_RGB, flicker_fraction, lamp_outline, lit_lamps
 from tlsim.render.world import LampGeometry, build_layout
 from tlsim.scenes.schema import Conditions, Occluder
@@ -98,6 +100,12 @@ class Renderer:
         self._vehicles: list = []
         self._sky: Optional[np.ndarray] = None
         self._lut: Optional[np.ndarray] = None
+        # Static per-head geometry, computed once: housing corners, lamp centres, lit-area outlines.
+        self._corners = {hid: head.corners() for hid, head in self.layout.heads.items()}
+        self._lamp_centers = {hid: np.array([l.center for l in lamps]) for hid, lamps in self.layout.lamps.items()}
+        self._outlines: dict[tuple[str, int, str], np.ndarray] = {}
+        # draws each frame's sensor-noise field while pybullet renders (OpenCV releases the GIL)
+        self._noise_worker: Optional[ThreadPoolExecutor] = None
 
     @property
     def renderer_name(self) -> str:
@@ -105,6 +113,9 @@ class Renderer:
 
     def close(self) -> None:
         self.backend.close()
+        if self._noise_worker is not None:
+            self._noise_worker.shutdown(wait=True)
+            self._noise_worker = None
 
     def __enter__(self) -> "Renderer":
         return self
@@ -134,6 +145,7 @@ class Renderer:
             relevant_heads: ids of the heads that govern the ego's lane (from the HD map).
         """
         exp = self._advance_exposure(t_s)
+        normal = self._noise_ahead()
         cap = self.backend.capture(pose)
         lin = self._base_light(cap.rgb, cap.depth_m)
         h, w = cap.depth_m.shape
@@ -141,7 +153,7 @@ class Renderer:
         lamp_colors = np.zeros((h, w, 3), np.float32)
         cam_xy = self.camera.camera_position_world(pose)[:2]
         heads = [self.layout.heads[hd.id] for hd in self.hdmap.heads_within(cam_xy[0], cam_xy[1], gt.MAX_RANGE_M)]
-        views = gt.head_views(self.camera, pose, heads)
+        views = gt.head_views(self.camera, pose, heads, self._corners)
         in_view = {v.head_id for v in views}
         dark_by_flicker = self._light_heads(
             lin,
@@ -168,6 +180,7 @@ class Renderer:
             ego_speed_mps=ego_speed_mps,
             sun_uv=sun_uv,
             sun_strength=sun_strength,
+            normal=normal.result(),
         )
         relevant = set(relevant_heads)
         lights = []
@@ -197,6 +210,21 @@ class Renderer:
             self._exposure = exposure.step(self._exposure, max(t_s - self._exposure.t_s, 0.0), self.rng)
         return self._exposure
 
+    def _noise_ahead(self) -> Future:
+        """Start drawing the frame's sensor-noise field on the worker thread.
+
+        The next draw from ``rng`` is the noise seed the ISP would take, and the field needs nothing
+        else. Returns once the worker is inside OpenCV (which releases the GIL), so that the draw
+        overlaps pybullet's render (which holds it).
+        """
+        if self._noise_worker is None:
+            self._noise_worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="tlsim-noise")
+        k = self.camera.intrinsics
+        started = threading.Event()
+        future = self._noise_worker.submit(_noise_field, noise_seed(self.rng), (k.height_px, k.width_px, 3), started)
+        started.wait(0.05)
+        return future
+
     @staticmethod
     def _signal_char(head: SignalHead, tls_states: dict[str, str]) -> str:
         """The head's SUMO signal character; ``O`` (off) for a light SUMO does not report."""
@@ -224,31 +252,28 @@ class Renderer:
         for head in heads:
             lit = lit_lamps(self._signal_char(head, tls_states), t_s)
             dark = False
+            # one PWM driver per head: the same emitted fraction for each of its lit lamps
+            frac = 1.0
+            if cond.flicker and any(lit):
+                frac = flicker_fraction(exp.exposure_s, t_s, self.led_phase[head.id], self.led_hz[head.id], cond.duty)
             for lamp, on in zip(self.layout.lamps[head.id], lit):
                 k = lamp.color_index
                 if on:
-                    frac = (
-                        flicker_fraction(exp.exposure_s, t_s, self.led_phase[head.id], self.led_hz[head.id], cond.duty)
-                        if cond.flicker
-                        else 1.0
-                    )
                     dark = dark or frac < gt.FLICKER_DARK_BELOW
                     # a lamp almost off over the exposure would not bloom: keep it out of the mask
                     self._splat_lamp(
                         lin,
                         depth_m,
                         pose,
-                        lamp,
-                        head.arrow,
+                        self._outline(lamp, head.arrow),
                         LAMP_RGB[k] * cond.lamp_radiance * frac,
                         lamp_mask if frac > 0.05 else None,
                         lamp_colors,
                         k,
                     )
                 else:
-                    self._splat_lamp(
-                        lin, depth_m, pose, lamp, "none", LENS_RGB[k] * max(cond.illumination, 0.05), None, None, k
-                    )
+                    radiance = LENS_RGB[k] * max(cond.illumination, 0.05)
+                    self._splat_lamp(lin, depth_m, pose, self._outline(lamp, "none"), radiance, None, None, k)
             dark_by_flicker[head.id] = dark
         return dark_by_flicker
 
@@ -279,7 +304,7 @@ class Renderer:
             return None
         state = gt.visible_state(signal_char, t_s)
         s4, s6 = gt.state_labels(state)
-        in_frame = gt.lamps_in_view(self.camera, pose, np.array([l.center for l in self.layout.lamps[head.id]]))
+        in_frame = gt.lamps_in_view(self.camera, pose, self._lamp_centers[head.id])
         bw = float(view.box[2] - view.box[0])
         blur = gt.motion_blur_px(self.camera, view.center_uv, view.depth_m, ego_speed_mps, exposure_s)
         return gt.HeadTruth(
@@ -308,25 +333,39 @@ class Renderer:
         if self._sky is None or self._sky.shape[:2] != (h, w):
             horizon = max(self.camera.intrinsics.cy, 1.0)
             t = np.clip(np.arange(h, dtype=np.float32) / horizon, 0.0, 1.0)[:, None, None]
-            self._sky = np.broadcast_to(cond.sky_zenith * (1 - t) + cond.sky_horizon * t, (h, w, 3)).astype(np.float32)
+            # C-contiguous: cv2 copies strided (broadcast) inputs first, which cost 4 ms a pass
+            sky = np.broadcast_to(cond.sky_zenith * (1 - t) + cond.sky_horizon * t, (h, w, 3))
+            self._sky = np.ascontiguousarray(sky, dtype=np.float32)
         if self._lut is None:
             self._lut = (np.arange(256, dtype=np.float32) / 255.0) ** 2.2 * np.float32(cond.illumination)
-        lin = cv2.LUT(rgb, self._lut)
+        lin = cv2.LUT(np.ascontiguousarray(rgb), self._lut)
         # Aerial perspective: blend towards the sky with distance; sky pixels (infinite depth)
         # get fog = 0, i.e. exactly the sky gradient, with no separate masking pass.
         fog = cv2.exp(cv2.min(depth_m, 1e4) * np.float32(-1.0 / cond.haze_m))
         fog3 = cv2.merge((fog, fog, fog))
-        return cv2.add(self._sky, cv2.multiply(cv2.subtract(lin, self._sky), fog3))
+        # sky + (lin - sky) * fog, in place in ``lin``
+        cv2.subtract(lin, self._sky, dst=lin)
+        cv2.multiply(lin, fog3, dst=lin)
+        return cv2.add(self._sky, lin, dst=lin)
 
-    def _splat_lamp(self, lin, depth_m, pose, lamp, arrow, radiance, mask, colors, k) -> None:
-        """Composite one lamp's lit (or dark-lens) area with sub-pixel coverage and a depth test."""
-        outline = lamp_outline(lamp.center, lamp.normal, lamp.radius_m, arrow)
+    def _outline(self, lamp: LampGeometry, arrow: str) -> np.ndarray:
+        """The lit-area outline of a head's lamp (static, so computed once)."""
+        key = (lamp.head_id, lamp.color_index, arrow)
+        outline = self._outlines.get(key)
+        if outline is None:
+            outline = self._outlines[key] = lamp_outline(lamp.center, lamp.normal, lamp.radius_m, arrow)
+        return outline
+
+    def _splat_lamp(self, lin, depth_m, pose, outline, radiance, mask, colors, k) -> None:
+        """Composite one lamp's lit (or dark-lens) area, ``outline (N, 3)`` in the world, with sub-pixel
+        coverage and a depth test."""
         uv, depth, front = self.camera.project(outline, pose)
         if not front.all():
             return
         h, w = depth_m.shape
-        x0, y0 = int(math.floor(uv[:, 0].min())) - 1, int(math.floor(uv[:, 1].min())) - 1
-        x1, y1 = int(math.ceil(uv[:, 0].max())) + 2, int(math.ceil(uv[:, 1].max())) + 2
+        (u_min, v_min), (u_max, v_max) = uv.min(axis=0), uv.max(axis=0)
+        x0, y0 = int(math.floor(u_min)) - 1, int(math.floor(v_min)) - 1
+        x1, y1 = int(math.ceil(u_max)) + 2, int(math.ceil(v_max)) + 2
         if x1 <= 0 or y1 <= 0 or x0 >= w or y0 >= h:
             return
         s = _SUPERSAMPLE
@@ -365,9 +404,7 @@ class Renderer:
                     continue
                 for lat in (-1.0, 1.0):
                     c = base + side * lat * (0.5 * v.width_m - 0.3) + np.array([0, 0, z])
-                    self._splat_lamp(
-                        lin, depth_m, pose, LampGeometry(v.id, 0, c, normal, 0.1), "none", rgb, None, None, 0
-                    )
+                    self._splat_lamp(lin, depth_m, pose, lamp_outline(c, normal, 0.1, "none"), rgb, None, None, 0)
 
     def _sun(self, pose: Pose, depth_m: np.ndarray) -> tuple[Optional[tuple[float, float]], float]:
         cond = self.conditions
@@ -383,3 +420,8 @@ class Renderer:
             strength *= 0.15  # the sun is behind a building or a vehicle
         # The sun stays bright against a scene that dims at sunset; only deep twilight fades it.
         return sun_uv, strength * min(1.0, 4.0 * cond.illumination)
+
+
+def _noise_field(seed: int, shape: tuple[int, int, int], started: threading.Event) -> np.ndarray:
+    started.set()  # the caller may go on: the draw below runs in OpenCV, without the GIL
+    return standard_normal(seed, shape)
