@@ -44,15 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     envp.add_argument("--steps", type=int, default=2000)
     envp.add_argument("--seed", type=int, default=0)
     envp.add_argument("--json", default=None, metavar="PATH")
-    perc = sub.add_parser(
-        "perception", help="ViTLR per backend: wall ms/frame streaming, NPU estimate, INT8 vs FP32 mAP"
-    )
-    perc.add_argument("--models", default="models", help="folder holding vitlr1, vitlr3, vitlr5 (default models)")
-    perc.add_argument("--data", default="data/stld", help="dataset whose test split gives the fixed frames")
-    perc.add_argument("--clips", type=int, default=4, help="test clips for the INT8 vs FP32 mAP (default 4)")
-    perc.add_argument("--frames", type=int, default=30, help="frames timed per backend (default 30)")
-    perc.add_argument("--threads", type=int, default=None, help="CPU threads of torch/onnxruntime (default: theirs)")
-    perc.add_argument("--json", default=None, metavar="PATH")
+    _add_perception_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -70,10 +62,7 @@ def main(argv: list[str] | None = None) -> int:
             for line in summary_lines(result):
                 print(line, file=sys.stderr)
         elif args.target == "perception":
-            # lazy: the perception bench loads torch, onnxruntime and rknn-toolkit2 (seconds); the others need none
-            from tlsim.bench.perception import bench_perception
-
-            result = bench_perception(Path(args.models), args.data, args.clips, args.frames, args.threads)
+            result = _run_perception(args)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
@@ -84,6 +73,45 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     return 0
+
+
+def _add_perception_parser(sub) -> None:
+    """``perception``: ViTLR per backend, the NPU estimate, INT8 vs FP32 and the int8 emulation vs rknn."""
+    perc = sub.add_parser(
+        "perception",
+        help="ViTLR per backend: wall ms/frame streaming, NPU estimate, INT8 vs FP32 mAP, int8 emulation vs rknn",
+    )
+    perc.add_argument("--models", default="models", help="folder holding vitlr1, vitlr3, vitlr5 (default models)")
+    perc.add_argument(
+        "--only", default="vitlr1,vitlr3,vitlr5", help="models to run, comma-separated (default all three)"
+    )
+    perc.add_argument("--data", default="data/stld", help="dataset whose --split gives the fixed frames")
+    perc.add_argument(
+        "--split", default="test", choices=("train", "val", "test"), help="split of the clips (default test)"
+    )
+    perc.add_argument("--clips", type=int, default=4, help="clips for the mAP and agreement figures (default 4)")
+    perc.add_argument(
+        "--backends", default="torch,onnx,rknn,int8", help="backends to run, comma-separated (default all four)"
+    )
+    perc.add_argument("--frames", type=int, default=30, help="frames timed per backend (default 30)")
+    perc.add_argument("--threads", type=int, default=None, help="CPU threads of torch/onnxruntime (default: theirs)")
+    perc.add_argument("--json", default=None, metavar="PATH")
+
+
+def _run_perception(args) -> dict:
+    # lazy: the perception bench loads torch, onnxruntime and rknn-toolkit2 (seconds); the others need none
+    from tlsim.bench.perception import bench_perception
+
+    return bench_perception(
+        Path(args.models),
+        args.data,
+        args.clips,
+        args.frames,
+        args.threads,
+        models=tuple(m.strip() for m in args.only.split(",") if m.strip()),
+        split=args.split,
+        backends=tuple(b.strip() for b in args.backends.split(",") if b.strip()),
+    )
 
 
 if __name__ == "__main__":

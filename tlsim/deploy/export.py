@@ -1,13 +1,16 @@
 """``python -m tlsim.deploy.export``: a model folder's ONNX export, checked, and its INT8 build choice.
 
     python -m tlsim.deploy.export --model models/vitlr3 [--rknn --clips 8 --algorithms normal \\
-        --fp16-through dark2,dark3 --head-fp16]
+        --fp16-through dark2,dark3 --head-fp16] [--int8]
 
 Writes ``<model>/onnx/{backbone,head}.onnx`` (:mod:`tlsim.deploy.onnx_export`; checked: ONNX
 checker, onnxruntime vs torch, the RKNN op set). With ``--rknn`` it also measures the INT8
 quantization candidates on ``--clips`` validation clips against the float ONNX model
 (:func:`select_quantization`), writes the choice to ``<model>/rknn/quant.json`` (with the measured
 table) and rknn's per-layer ``accuracy_analysis`` of the chosen build under ``<model>/rknn/``.
+With ``--int8`` (after ``--rknn`` when both are given) it extracts rknn-toolkit2's quantization
+parameters of the build ``quant.json`` describes into ``<model>/rknn/int8_params.json``, which the
+``int8`` backend (the same INT8 graph in onnxruntime, :mod:`tlsim.deploy.int8`) reads.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import torch
 
 from tlsim.deploy import npu
 from tlsim.deploy.evaluate import evaluate_stream
+from tlsim.deploy.int8_params import extract_params
 from tlsim.deploy.onnx_export import ALLOWED_OPS, check_onnx, ensure_onnx, onnx_dir
 from tlsim.deploy.quant import DEFAULT_QUANT, QUANT_FILE
 from tlsim.deploy.rknn_build import CALIB_DIR, TARGET, RknnBackend, accuracy_analysis, frame_input
@@ -166,6 +170,11 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("also", "only"),
         help="try every candidate also (or 'only') with the head's box and state outputs in float16 (custom hybrid)",
     )
+    p.add_argument(
+        "--int8",
+        action="store_true",
+        help="extract rknn's INT8 quantization parameters into rknn/int8_params.json (for --backend int8)",
+    )
     p.add_argument("--threads", type=int, default=2)
     return p
 
@@ -224,6 +233,10 @@ def main(argv: list[str] | None = None) -> int:
         export_checked(model, args.model)
         if args.rknn:
             record_quantization(args, argv, model, meta)
+        if args.int8:
+            cmd = f"python -m tlsim.deploy.export --model {args.model} --int8"
+            extract_params(model, args.model, command=cmd)
+            print(f"int8: rknn's quantization parameters -> {Path(args.model) / 'rknn' / 'int8_params.json'}")
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

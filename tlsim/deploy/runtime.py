@@ -1,4 +1,4 @@
-"""Streaming ViTLR inference on three backends: ``torch``, ``onnx`` and ``rknn``.
+"""Streaming ViTLR inference on four backends: ``torch``, ``onnx``, ``rknn`` and ``int8``.
 
 Every backend exposes the two halves of the network with numpy in and out:
 
@@ -14,7 +14,9 @@ the same output as the full model run on the same window. Decoding is
 
 The ``rknn`` backend is rknn-toolkit2's simulator executing the INT8 model for ``rv1126b`` (see
 :mod:`tlsim.deploy.rknn_build`); it is built from the ONNX files at start-up because the
-simulator cannot run a saved ``.rknn`` file on x86.
+simulator cannot run a saved ``.rknn`` file on x86. The ``int8`` backend runs the same INT8 graph
+(rknn's quantization parameters, extracted once into ``rknn/int8_params.json``) as a QDQ model in
+onnxruntime, about as fast as ``onnx`` and without rknn-toolkit2 (see :mod:`tlsim.deploy.int8`).
 """
 
 from __future__ import annotations
@@ -27,12 +29,13 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
+from tlsim.deploy.int8 import Int8Backend
 from tlsim.deploy.onnx_export import ensure_onnx
 from tlsim.deploy.rknn_build import RknnBackend
 from tlsim.errors import ConfigError
 from tlsim.vitlr.postprocess import Detections, Letterbox, decode, maps_to_queries, to_input
 
-BACKENDS = ("torch", "onnx", "rknn")
+BACKENDS = ("torch", "onnx", "rknn", "int8")
 
 
 class TorchBackend:
@@ -132,12 +135,13 @@ def make_backend(
     """The backend ``name`` for a loaded model from ``model_dir``.
 
     Args:
-        name: ``torch``, ``onnx`` or ``rknn``.
+        name: ``torch``, ``onnx``, ``rknn`` or ``int8``.
         model: the :class:`tlsim.vitlr.model.Vitlr` (loaded with ``load_model_dir``).
         model_dir: its folder (ONNX exports and the RKNN quantization choice live under it).
         threads: CPU threads for torch / onnxruntime.
         progress: callable(str) for start-up progress lines (the rknn build takes a while).
-        quant: rknn quantization settings overriding ``<model_dir>/rknn/quant.json``.
+        quant: rknn quantization settings overriding ``<model_dir>/rknn/quant.json`` (``int8``: they
+            must be those its parameters were extracted for).
     """
     if name == "torch":
         return TorchBackend(model, threads)
@@ -145,4 +149,6 @@ def make_backend(
         return OnnxBackend(ensure_onnx(model, model_dir), threads)
     if name == "rknn":
         return RknnBackend.build(model, model_dir, progress=progress, quant=quant)
+    if name == "int8":
+        return Int8Backend.build(model, model_dir, threads, progress=progress, quant=quant)
     raise ConfigError(f"unknown ViTLR backend {name!r}", f"use one of: {', '.join(BACKENDS)}")

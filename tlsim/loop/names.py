@@ -14,8 +14,9 @@ name            camera  meaning
 ``PATH.py``     yes     a user's recognizer: a Python file exposing ``make_recognizer(**kw)``
 ==============  ======  =============================================================================
 
-Backends (ViTLR runtimes): ``rknn`` (INT8 in rknn-toolkit2's simulator), ``onnx`` (float,
-onnxruntime), ``torch``.
+Backends (ViTLR runtimes): ``rknn`` (INT8 in rknn-toolkit2's simulator, the reference), ``int8``
+(the same INT8 graph, with rknn's quantization parameters, as a QDQ model in onnxruntime),
+``onnx`` (float, onnxruntime), ``torch``.
 
 Old names are accepted for one version, with a deprecation line on stderr. ``oracle`` meant
 ground-truth boxes in ``tlsim.run`` and suite cases, and the true state in the env, so its alias
@@ -34,7 +35,7 @@ NO_CAMERA = ("none", "truth", "noisy")
 #: ViTLR models by frame count, each a folder ``models/<name>``.
 VITLR_MODELS = ("vitlr1", "vitlr3", "vitlr5")
 PERCEPTIONS = NO_CAMERA + ("gt-boxes",) + VITLR_MODELS
-BACKENDS = ("rknn", "onnx", "torch")
+BACKENDS = ("rknn", "onnx", "torch", "int8")
 
 #: Front-ends whose old names differ: ``cli`` (``tlsim.run``, ``tlsim.bench``, suite YAML) and ``env``.
 CONTEXTS = ("cli", "env")

@@ -9,7 +9,7 @@ from tlsim.recognition.gt_boxes import GtBoxesRecognizer
 
 #: Perceptions with a built-in recognizer (:mod:`tlsim.loop.names` has the whole vocabulary).
 RECOGNIZERS = ("gt-boxes", "vitlr1", "vitlr3", "vitlr5")
-BACKENDS = ("rknn", "onnx", "torch")
+BACKENDS = ("rknn", "onnx", "torch", "int8")
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 
 
