@@ -60,8 +60,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--backend",
         default="rknn",
         choices=BACKENDS,
-        help="ViTLR runtime: rknn (INT8 in rknn-toolkit2's simulator, built at start-up, ~1 min), "
-        "onnx (float, fast) or torch",
+        help="ViTLR runtime: rknn (INT8 in rknn-toolkit2's simulator, built at start-up, ~1 min; the "
+        "reference), int8 (the same INT8 graph in onnxruntime, fast), onnx (float, fast) or torch",
     )
     parser.add_argument(
         "--models",

@@ -18,10 +18,21 @@ def test_committed_catalogue():
     assert len({s for s in scenes if s.startswith("game:")}) >= 2
     groups = {c.spec.group for c in cases}
     assert {"nominal", "neighbour", "occlusion", "lighting", "localization", "edge"} <= groups
-    assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(c.spec.perception, c.spec.backend) for c in cases}
-    # The fast subset: gt-boxes/no-camera cases plus one ViTLR-3 case per deployed backend.
+    backends = {(c.spec.perception, c.spec.backend) for c in cases}
+    assert {("vitlr3", "onnx"), ("vitlr3", "rknn"), ("vitlr3", "int8")} <= backends
+    # Every ViTLR case runs on int8, except the backend pairs (the same scenario on rknn and onnx).
+    vitlr = [c.spec for c in cases if c.spec.perception.startswith("vitlr")]
+    assert all(s.backend == "int8" for s in vitlr if f"_{s.backend}_" not in s.name)
+    names = {s.name for s in vitlr}
+    for s in vitlr:
+        if s.backend == "rknn":
+            assert s.name.replace("_rknn_", "_int8_") in names, f"{s.name} has no int8 twin"
+    # The fast subset: gt-boxes/no-camera cases plus one ViTLR-3 int8/rknn pair.
     fast = [c.spec for c in cases if c.spec.fast]
-    assert {("vitlr3", "onnx"), ("vitlr3", "rknn")} <= {(s.perception, s.backend) for s in fast}
+    assert {(s.perception, s.backend) for s in fast if s.perception.startswith("vitlr")} == {
+        ("vitlr3", "int8"),
+        ("vitlr3", "rknn"),
+    }
     assert sum(s.perception.startswith("vitlr") for s in fast) == 2
 
 

@@ -78,7 +78,7 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 | ``action.accelerations`` | ``[-4, 0, 2]`` | discrete meta-actions [m/s^2] |
 | ``perception`` | ``"noisy"`` | ``"truth"``, ``"noisy"``, ``"none"``, ``"gt-boxes"``, ``"vitlr1"``, ``"vitlr3"``, ``"vitlr5"`` or a recognizer ``.py`` |
 | ``perception_args`` | ``{}`` | keyword arguments of a recognizer file's ``make_recognizer`` |
-| ``backend`` | ``"rknn"`` | ViTLR runtime (``rknn``, ``onnx``, ``torch``) |
+| ``backend`` | ``"int8"`` | ViTLR runtime (``int8``: rknn's INT8 graph in onnxruntime; ``rknn``, the simulator, the reference; ``onnx``, ``torch``) |
 | ``perception_backend`` | ``None`` | deprecated name of ``backend`` |
 | ``noise_params`` | ``None`` | ``noisy`` parameter JSON; ``None``: the shipped fit |
 | ``reward.progress`` | ``0.05`` | per metre along the route [1/m] |
@@ -100,7 +100,8 @@ circles, selected vs true state, and the top-down panel). One SUMO simulation pe
 vectorise with ``gymnasium.vector.AsyncVectorEnv`` (or SB3's ``SubprocVecEnv``).
 Determinism: the episode seed drives SUMO, the ego route, the noisy model and localization;
 the same seed gives the same observations and rewards. Scenes, maps and recognizers are built
-once per env and reused across resets (a recognizer is reset each episode).
+once per env and reused across resets (a recognizer is reset each episode), and so are the
+camera modes' worker processes: call ``env.close()`` to stop them.
 
 ## Version history
 * v0: first release. Revised before any tagged release (same id): ``ego_depart_s``; the noisy
@@ -110,7 +111,9 @@ once per env and reused across resets (a recognizer is reset each episode).
   (``oracle`` -> ``truth``, ``noisy-oracle`` -> ``noisy``, ``vitlr`` -> ``vitlr3``; the old names print a
   deprecation line until v0.3), every perception available (``none``, ``gt-boxes``, ``vitlr1/5``,
   recognizer files with ``perception_args``), ``backend`` (was ``perception_backend``), recognizers
-  kept across resets.
+  kept across resets. tlsim v0.3: ViTLR defaults to the ``int8`` backend (it was ``rknn``: the same
+  INT8 graph, several times faster; ``backend: "rknn"`` keeps the simulator); ``pipeline``: rendering
+  and ViTLR run in worker processes (same observations and rewards), which ``env.close()`` stops.
 """
 
 from __future__ import annotations
@@ -217,7 +220,7 @@ class TrafficLightEnv(gym.Env):
             "action": {"type": "continuous", "accelerations": [-4.0, 0.0, 2.0]},
             "perception": "noisy",
             "perception_args": {},
-            "backend": "rknn",
+            "backend": "int8",
             "perception_backend": None,
             "noise_params": None,
             "reward": {

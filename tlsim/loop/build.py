@@ -19,7 +19,7 @@ from tlsim.loop.names import VITLR_MODELS, uses_camera
 from tlsim.loop.scene_ref import load_scene_ref
 from tlsim.loop.sensing import CameraSensing, ErrorModelSensing, NoSensing, Sensing
 from tlsim.loop.spec import EpisodeSpec
-from tlsim.loop.workers import RecognizerRecipe, WorkerPool
+from tlsim.loop.workers import WORKER_THREADS, RecognizerRecipe, WorkerPool
 from tlsim.planning import load_agent
 from tlsim.recognition.noise_model import NoisyOracle, NoisyOracleParams, TrueState
 from tlsim.render.camera import Camera
@@ -40,6 +40,10 @@ class ExternalAgent:
         raise RuntimeError("an externally driven episode takes its actions through apply()")
 
 
+#: Worker pools (each a render and a recognition process) a :class:`Resources` keeps alive.
+MAX_POOLS = 2
+
+
 class Resources:
     """Scenes, maps, recognizers and worker processes reused by the episodes of one process.
 
@@ -57,11 +61,14 @@ class Resources:
     def workers(self, recipe: Optional[RecognizerRecipe], progress=None) -> WorkerPool:
         """The worker pool that renders, and runs ``recipe``'s recognizer if given (started once)."""
         key = repr(recipe)  # recipe arguments from YAML may be lists, which do not hash
-        pool = self._pools.get(key)
+        pool = self._pools.pop(key, None)
         if pool is None or pool.broken:
             if pool is not None:
                 pool.close()
-            pool = self._pools[key] = WorkerPool(recipe, progress)
+            pool = WorkerPool(recipe, progress)
+        self._pools[key] = pool  # the most recently used last
+        while len(self._pools) > MAX_POOLS:  # a suite worker meets many recognizers: keep the latest
+            self._pools.pop(next(iter(self._pools))).close()
         return pool
 
     def close(self) -> None:
@@ -126,7 +133,8 @@ def build(
     workers = None
     if spec.pipeline == "on" or (spec.pipeline == "auto" and frames):
         remote = recognizer is None and in_worker(spec.perception)
-        workers = res.workers(RecognizerRecipe.from_spec(spec) if remote else None, progress)
+        recipe = RecognizerRecipe.from_spec(spec, threads=WORKER_THREADS) if remote else None
+        workers = res.workers(recipe, progress)
         if remote:
             recognizer = workers.recognizer
     if recognizer is None and uses_camera(spec.perception):

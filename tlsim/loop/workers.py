@@ -40,6 +40,10 @@ from tlsim.render.renderer import Frame
 
 #: Frame slots in shared memory: frames in flight plus those a ``queue`` NPU policy keeps waiting.
 SLOTS = 12
+#: CPU threads of torch / onnxruntime in a recognition worker: the render worker and the main
+#: process have the other cores' work, and onnxruntime's spinning thread pool thrashes when its
+#: threads outnumber the free cores (the results do not depend on the thread count).
+WORKER_THREADS = 1
 #: Seconds a worker gets to stop cleanly before it is terminated.
 STOP_TIMEOUT_S = 5.0
 _PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])

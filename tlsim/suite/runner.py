@@ -56,7 +56,13 @@ def result_path(out: Path, name: str) -> Path:
 
 #: Wall seconds per simulated second, roughly, by perception (and ViTLR backend), measured on
 #: the 2-core machine from suite runs. Only the order matters: it schedules the slow cases first.
-_COST_PER_SIM_S = {"none": 0.3, "gt-boxes": 3.0, ("vitlr", "onnx"): 7.0, ("vitlr", "rknn"): 15.0}
+_COST_PER_SIM_S = {
+    "none": 0.3,
+    "gt-boxes": 1.5,
+    ("vitlr", "onnx"): 3.0,
+    ("vitlr", "int8"): 3.0,
+    ("vitlr", "rknn"): 8.0,
+}
 _DEFAULT_DURATION_S = 60.0
 
 

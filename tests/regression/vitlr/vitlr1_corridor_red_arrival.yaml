@@ -1,10 +1,10 @@
 name: vitlr1_corridor_red_arrival
-description: 'Matrix: vitlr1 (rknn) on corridor_red_arrival.'
+description: 'Matrix: vitlr1 (int8) on corridor_red_arrival.'
 scene: corridor
 seed: 0
 agent: stop_line
 perception: vitlr1
-backend: rknn
+backend: int8
 group: nominal
 tags: [vitlr, matrix]
 duration_s: 30

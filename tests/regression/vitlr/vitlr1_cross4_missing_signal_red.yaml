@@ -1,10 +1,10 @@
 name: vitlr1_cross4_missing_signal_red
-description: 'Matrix: vitlr1 (rknn) on cross4_missing_signal_red.'
+description: 'Matrix: vitlr1 (int8) on cross4_missing_signal_red.'
 scene: cross4
 seed: 0
 agent: stop_line
 perception: vitlr1
-backend: rknn
+backend: int8
 group: edge
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr1_cross4_red_flicker
-description: 'Matrix: vitlr1 (rknn) on cross4_red_flicker.'
+description: 'Matrix: vitlr1 (int8) on cross4_red_flicker.'
 scene: cross4
 seed: 0
 agent: stop_line
 perception: vitlr1
-backend: rknn
+backend: int8
 group: lighting
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr1_tjunction_arrow_red_turning_ego
-description: 'Matrix: vitlr1 (rknn) on tjunction_arrow_red_turning_ego.'
+description: 'Matrix: vitlr1 (int8) on tjunction_arrow_red_turning_ego.'
 scene: tjunction
 seed: 0
 agent: stop_line
 perception: vitlr1
-backend: rknn
+backend: int8
 group: neighbour
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr1_tjunction_truck_hides_far_side
-description: 'Matrix: vitlr1 (rknn) on tjunction_truck_hides_far_side.'
+description: 'Matrix: vitlr1 (int8) on tjunction_truck_hides_far_side.'
 scene: tjunction
 seed: 0
 agent: stop_line
 perception: vitlr1
-backend: rknn
+backend: int8
 group: occlusion
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr3_corridor_red_arrival
-description: 'Matrix: vitlr3 (rknn) on corridor_red_arrival.'
+description: 'Matrix: vitlr3 (int8) on corridor_red_arrival.'
 scene: corridor
 seed: 0
 agent: stop_line
 perception: vitlr3
-backend: rknn
+backend: int8
 group: nominal
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr3_cross4_green_arrival
-description: 'Matrix: vitlr3 (rknn) on cross4_green_arrival.'
+description: 'Matrix: vitlr3 (int8) on cross4_green_arrival.'
 scene: cross4
 seed: 0
 agent: stop_line
 perception: vitlr3
-backend: rknn
+backend: int8
 group: nominal
 tags: [vitlr, matrix]
 duration_s: 25

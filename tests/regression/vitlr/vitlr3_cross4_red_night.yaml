@@ -1,10 +1,10 @@
 name: vitlr3_cross4_red_night
-description: 'Matrix: vitlr3 (rknn) on cross4_red_night.'
+description: 'Matrix: vitlr3 (int8) on cross4_red_night.'
 scene: cross4
 seed: 0
 agent: stop_line
 perception: vitlr3
-backend: rknn
+backend: int8
 group: lighting
 tags: [vitlr, matrix]
 duration_s: 30

@@ -7,7 +7,7 @@ perception: vitlr3
 backend: onnx
 group: nominal
 tags: [vitlr, onnx]
-fast: true
+fast: false
 duration_s: 15
 ego: {depart_s: 34.0, depart_pos_m: 170.0}
 exercises: {arrival: red}

@@ -1,10 +1,10 @@
 name: vitlr3_tjunction_arrow_red_turning_ego
-description: 'Matrix: vitlr3 (rknn) on tjunction_arrow_red_turning_ego.'
+description: 'Matrix: vitlr3 (int8) on tjunction_arrow_red_turning_ego.'
 scene: tjunction
 seed: 0
 agent: stop_line
 perception: vitlr3
-backend: rknn
+backend: int8
 group: neighbour
 tags: [vitlr, matrix]
 duration_s: 30

@@ -1,10 +1,10 @@
 name: vitlr3_tjunction_red_arrival
-description: 'Matrix: vitlr3 (rknn) on tjunction_red_arrival.'
+description: 'Matrix: vitlr3 (int8) on tjunction_red_arrival.'
 scene: tjunction
 seed: 0
 agent: stop_line
 perception: vitlr3
-backend: rknn
+backend: int8
 group: nominal
 tags: [vitlr, matrix]
 duration_s: 30
