@@ -17,13 +17,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
+from dataclasses import replace
 from pathlib import Path
+from typing import Optional
 
 import yaml
 
 from tlsim.errors import ConfigError, TlsimError
 from tlsim.loop import EpisodeSpec, NpuSettings, Outputs, build, record
-from tlsim.loop.names import BACKENDS, PERCEPTIONS, canonical_perception, uses_camera
+from tlsim.loop.names import BACKENDS, PERCEPTIONS, VITLR_MODELS, canonical_perception, uses_camera
+from tlsim.loop.workers import WORKER_THREADS, RecognizerRecipe, RemoteRecognizer
 from tlsim.render.presets import PRESETS
 
 
@@ -167,21 +171,54 @@ def summary_table(report: dict) -> str:
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
 
-def run(args: argparse.Namespace) -> dict:
-    """Parse -> spec -> build -> record; returns the report."""
+def run(args: argparse.Namespace) -> tuple[dict, Optional[str]]:
+    """Parse -> spec -> build -> record; returns the report and the int8 comparison line (or ``None``)."""
     spec = spec_from_args(args)
     loop = build(spec, progress=lambda m: print(m, file=sys.stderr, flush=True))
     try:
         _, report = record(loop, spec)
+        line = int8_comparison(loop, spec) if spec.backend == "rknn" else None  # the product's default
     finally:
         loop.close()  # the worker processes stop with the episode, however it ends
-    return report
+    return report, line
+
+
+def int8_comparison(loop, spec: EpisodeSpec, repeats: int = 8) -> Optional[str]:
+    """How much faster ``--backend int8`` reads a frame than the episode's backend (the rknn simulator) did.
+
+    The episode's figure is its recognizer's mean wall time per frame; the int8 one is measured
+    now, on the episode's last frame, with the same CPU threads. ``None`` unless the episode ran a
+    built-in ViTLR model on another backend than ``int8``.
+    """
+    recognizer = getattr(loop.sensing, "recognizer", None)
+    frames = getattr(recognizer, "frames_recognized", 0)
+    if spec.backend == "int8" or spec.perception not in VITLR_MODELS or not frames:
+        return None
+    frame = loop.last_frame
+    if frame is None:
+        return None
+    threads = WORKER_THREADS if isinstance(recognizer, RemoteRecognizer) else None
+    try:
+        int8 = replace(RecognizerRecipe.from_spec(spec, threads), backend="int8").make()
+        for _ in range(2):  # onnxruntime's first calls allocate
+            int8.infer(frame)
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            int8.infer(frame)
+        int8_ms = 1e3 * (time.perf_counter() - t0) / repeats
+    except TlsimError as err:
+        return f"--backend int8 is not available for {spec.perception}: {err}"
+    ms = 1e3 * recognizer.recognize_busy_s / frames
+    return (
+        f"--backend int8 (the same INT8 graph in onnxruntime) reads a frame in {int8_ms:.0f} ms, "
+        f"{spec.backend} took {ms:.0f} ms: {ms / int8_ms:.1f}x faster"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        report = run(args)
+        report, int8_line = run(args)
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -195,6 +232,8 @@ def main(argv: list[str] | None = None) -> int:
             link = ev.get("link_index") if ev.get("link_index") is not None else ""
             print(f"  t={ev['t_s']:7.2f}s  {ev['kind']:<17s} {ev.get('tls_id') or ''}:{link} {ev.get('state') or ''}")
     video = not args.no_video and uses_camera(report["perception"])
+    if int8_line:
+        print(int8_line)
     print(f"wrote {Path(args.out) / 'report.json'}, profile.png" + (", episode.mp4" if video else ""))
     return 0
 

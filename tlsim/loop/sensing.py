@@ -166,16 +166,30 @@ class CameraSensing:
 
 
 class _InProcess:
-    """A recognizer in this process: it is handed plain frames (a render worker's arrive pending)."""
+    """A recognizer in this process: it is handed plain frames (a render worker's arrive pending).
+
+    It counts its inference calls and their wall time since the last ``reset``, as
+    :class:`~tlsim.loop.workers.RemoteRecognizer` does: ``frames_recognized``, ``recognize_busy_s`` [s].
+    """
 
     def __init__(self, inner) -> None:
         self.inner = inner
+        self.frames_recognized, self.recognize_busy_s = 0, 0.0
 
     def __getattr__(self, name: str):
         return getattr(self.inner, name)
 
+    def reset(self) -> None:
+        self.frames_recognized, self.recognize_busy_s = 0, 0.0
+        self.inner.reset()
+
     def infer(self, frame) -> list:
-        return self.inner.infer(materialize(frame))
+        frame = materialize(frame)
+        t0 = time.perf_counter()
+        dets = self.inner.infer(frame)
+        self.frames_recognized += 1
+        self.recognize_busy_s += time.perf_counter() - t0
+        return dets
 
 
 class ErrorModelSensing:

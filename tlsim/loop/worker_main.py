@@ -12,6 +12,7 @@ from __future__ import annotations
 import collections
 import signal
 import sys
+import time
 from multiprocessing import resource_tracker
 from multiprocessing.connection import Connection, wait
 from typing import Any, Optional
@@ -135,7 +136,9 @@ class _Recognition:
                 continue
             try:
                 frame = inline if inline is not None else frame_from(self.ring, note[1], copy=False)
-                self.conn.send(("dets", seq, self.recognizer.infer(frame)))
+                t0 = time.perf_counter()
+                dets = self.recognizer.infer(frame)
+                self.conn.send(("dets", seq, dets, time.perf_counter() - t0))
             except Exception as err:
                 self.conn.send(("error", seq, describe_error(err)))
 

@@ -185,7 +185,9 @@ class RemoteRecognizer:
     ``infer_async(frame)`` returns a handle whose ``result()`` waits for the detections; the
     :class:`~tlsim.recognition.pipeline.NpuPipeline` calls it when the NPU would start on the
     frame and collects the result when the timing model delivers it. ``npu_latency_s`` exists
-    only when the worker's recognizer has an NPU timing model.
+    only when the worker's recognizer has an NPU timing model. ``frames_recognized`` and
+    ``recognize_busy_s`` [s] count the worker's inference calls and their wall time since the last
+    ``reset``.
     """
 
     def __init__(self, proc: _Proc, progress: Optional[Callable[[str], None]] = None) -> None:
@@ -202,6 +204,7 @@ class RemoteRecognizer:
         self._results: dict = {}
         self._outstanding: collections.OrderedDict = collections.OrderedDict()
         self._latency: dict = {}
+        self.frames_recognized, self.recognize_busy_s = 0, 0.0
         if timed:
             self.npu_latency_s = self._npu_latency_s
 
@@ -218,6 +221,7 @@ class RemoteRecognizer:
     def reset(self) -> None:
         self.drain()
         self._results.clear()
+        self.frames_recognized, self.recognize_busy_s = 0, 0.0
         self._proc.send(("reset",))
 
     def infer_async(self, frame) -> "_Detections":
@@ -249,6 +253,8 @@ class RemoteRecognizer:
             if msg[0] == "error":
                 raise _rebuild(self._proc.role, msg[2])
             self._results[msg[1]] = msg[2]
+            self.frames_recognized += 1
+            self.recognize_busy_s += msg[3]
 
     def take(self, seq: int) -> list:
         self.wait_for(seq)
