@@ -550,6 +550,11 @@ class ClosedLoop:
             if held is not None:
                 self._deliver(held, progress)
             sim = self.session.time_s - t_start
+        except KeyboardInterrupt:
+            # It may have struck inside a worker message; a half-read socket would hang the drain.
+            if self.workers is not None:
+                self.workers.abandon()
+            raise
         finally:
             self.close()
         wall = time.perf_counter() - wall0

@@ -391,6 +391,17 @@ class WorkerPool:
             self.close()
             raise
 
+    def abandon(self) -> None:
+        """Give the pool up without another word to its workers: Ctrl-C may have cut a message in half.
+
+        The episode's close then skips collecting what is in flight, :meth:`close` stops the
+        workers (terminating those that do not stop) and :class:`~tlsim.loop.build.Resources`
+        starts a new pool for the next episode.
+        """
+        for proc in (self.render, self._recog):
+            if proc is not None:
+                proc.broken = True
+
     @property
     def broken(self) -> bool:
         """A worker died or the pool was closed: it cannot run another episode."""
