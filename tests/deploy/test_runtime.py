@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 
-from tlsim.deploy.onnx_export import ALLOWED_OPS, OPSET, check_onnx, export_onnx
+from tlsim.deploy.onnx_export import ALLOWED_OPS, OPSET, check_onnx, ensure_onnx, export_onnx
 from tlsim.deploy.runtime import OnnxBackend, StreamingVitlr, TorchBackend, make_backend
 from tlsim.vitlr.config import VitlrConfig
 from tlsim.vitlr.data import frame_window, load_image, read_stld
@@ -88,6 +88,28 @@ def test_stream_reset_forgets_history(stld_root, model_dir):
     stream.reset()
     again = stream.push(images[3])
     np.testing.assert_allclose(first.scores, again.scores, atol=1e-6)
+
+
+def test_encoding_ahead_in_a_thread_gives_the_pushed_detections(stld_root, model_dir):
+    """The recognition worker's two stages: backbones a frame ahead in a thread, heads in order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from tlsim.vitlr.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    images = _clip_images(stld_root, 12)
+    images[6] = np.ascontiguousarray(images[6][:, ::2])  # a new frame size restarts the history
+    pushed = StreamingVitlr(OnnxBackend(ensure_onnx(model, model_dir)), model.cfg, score_threshold=0.0)
+    staged = StreamingVitlr(OnnxBackend(ensure_onnx(model, model_dir)), model.cfg, score_threshold=0.0)
+    want = [pushed.push(im) for im in images]
+    with ThreadPoolExecutor(1) as pool:
+        futures = [pool.submit(staged.encode, im) for im in images]
+        got = [staged.finish(f.result()) for f in futures]
+    for g, w in zip(got, want):
+        np.testing.assert_array_equal(g.queries, w.queries)
+        np.testing.assert_array_equal(g.scores, w.scores)
+        np.testing.assert_array_equal(g.boxes, w.boxes)
+    assert any(len(w.scores) for w in want)
 
 
 def test_stream_rejects_a_wrong_frame(model_dir):

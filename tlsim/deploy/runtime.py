@@ -112,6 +112,14 @@ class StreamingVitlr:
 
     def push(self, image: np.ndarray) -> Detections:
         """Detections for ``image`` (H, W, 3) uint8 RGB, given the frames pushed before it."""
+        return self.finish(self.encode(image))
+
+    def encode(self, image: np.ndarray) -> tuple[Letterbox, np.ndarray]:
+        """The backbone half of :meth:`push`: ``image``'s letterbox and feature map.
+
+        It reads no history, so it may run a frame ahead of :meth:`finish`, in another thread:
+        ``push(image)`` is ``finish(encode(image))``, the frames finished in order.
+        """
         image = np.asarray(image)
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
             raise ConfigError(
@@ -119,11 +127,19 @@ class StreamingVitlr:
                 "pass the renderer's Frame.image (or a decoded RGB image)",
             )
         h, w = image.shape[:2]
-        if self._letterbox is None or (self._letterbox.src_w, self._letterbox.src_h) != (w, h):
-            self._letterbox = Letterbox.fit(w, h, self.cfg.input_w, self.cfg.input_h)
+        letterbox = Letterbox.fit(w, h, self.cfg.input_w, self.cfg.input_h)
+        return letterbox, self.backend.backbone(to_input(letterbox.apply(image))[None])
+
+    def finish(self, encoded: tuple[Letterbox, np.ndarray]) -> Detections:
+        """The head half of :meth:`push`: the encoded frame joins the history and the head reads the window."""
+        letterbox, feats = encoded
+        if self._letterbox is None or (self._letterbox.src_w, self._letterbox.src_h) != (
+            letterbox.src_w,
+            letterbox.src_h,
+        ):
+            self._letterbox = letterbox
             self._buffer.clear()
-        x = to_input(self._letterbox.apply(image))[None]
-        self._buffer.append(self.backend.backbone(x))
+        self._buffer.append(feats)
         boxes, logits = self.backend.head(self.window())
         qb, ql = maps_to_queries(np.asarray(boxes, np.float32), np.asarray(logits, np.float32))
         return decode(qb[0], ql[0], self._letterbox, self.score_threshold, self.max_detections, self.cfg.nms_iou)

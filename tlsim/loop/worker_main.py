@@ -10,7 +10,9 @@ each once the render worker has said that its frame is in its slot.
 from __future__ import annotations
 
 import collections
+import concurrent.futures
 import signal
+import socket
 import sys
 import time
 from multiprocessing import resource_tracker
@@ -91,7 +93,14 @@ def _close(renderer):
 
 
 class _Recognition:
-    """The recognition worker's state: the recognizer, the ring, the render worker's notes."""
+    """The recognition worker's state: the recognizer, the ring, the render worker's notes.
+
+    A recognizer with ``encode`` / ``finish`` halves (ViTLR: backbone, then head) runs them as a
+    two-stage pipeline: frame t+1's backbone in a helper thread while this thread runs frame t's
+    head. The backbone reads no history and the heads run in request order, so the detections
+    are those of ``infer``; a frame costs the slower half instead of the sum (the rknn
+    simulator's backbone and head release the GIL in onnxruntime).
+    """
 
     def __init__(self, conn: Connection) -> None:
         self.conn = conn
@@ -99,11 +108,22 @@ class _Recognition:
         self.ring: Optional[FrameRing] = None
         self.notes: dict[int, Any] = {}
         self.queue: collections.deque = collections.deque()
+        self.started: collections.deque = collections.deque()  # (seq, future or None, error info)
+        self.stage: Optional[concurrent.futures.ThreadPoolExecutor] = None
+        self.wake_r, self._wake_w = socket.socketpair()  # a finished backbone wakes the event loop
 
     def start(self, recipe: RecognizerRecipe) -> None:
         self.recognizer = recipe.make(progress=lambda line: self.conn.send(("progress", line)))
+        if callable(getattr(self.recognizer, "encode", None)) and callable(getattr(self.recognizer, "finish", None)):
+            self.stage = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="backbone")
         timed = callable(getattr(self.recognizer, "npu_latency_s", None))
         self.conn.send(("ready", getattr(self.recognizer, "name", recipe.perception), timed))
+
+    def close(self) -> None:
+        if self.stage is not None:
+            self.stage.shutdown(wait=True, cancel_futures=True)
+        self.wake_r.close()
+        self._wake_w.close()
 
     def command(self, msg) -> bool:
         """Handle one message from the main process; False to stop."""
@@ -121,26 +141,72 @@ class _Recognition:
             self.queue.append(msg[1:])
         return True
 
+    def woken(self) -> None:
+        self.wake_r.recv(4096)
+
+    def _encode(self, frame) -> tuple:
+        t0 = time.perf_counter()
+        encoded = self.recognizer.encode(frame)
+        return encoded, time.perf_counter() - t0
+
+    def _wake(self, _future) -> None:
+        # A done-callback runs once the future reports done(), so the woken loop finds it finished.
+        self._wake_w.send(b"x")
+
     def serve(self) -> None:
-        """Answer the queued requests whose frames are ready, in order."""
+        """Start the requests whose frames are ready, in order, and answer the finished ones."""
         while self.queue:
             seq, slot, inline = self.queue[0]
             if inline is None and seq not in self.notes:
-                return
+                break
             self.queue.popleft()
             note = self.notes.get(seq)
             for old in [k for k in self.notes if k <= seq]:
                 del self.notes[old]
             if note is not None and note[0] == "failed":
-                self.conn.send(("error", seq, note[2]))
+                self.started.append((seq, None, note[2]))
                 continue
             try:
                 frame = inline if inline is not None else frame_from(self.ring, note[1], copy=False)
-                t0 = time.perf_counter()
-                dets = self.recognizer.infer(frame)
-                self.conn.send(("dets", seq, dets, time.perf_counter() - t0))
+                if self.stage is not None:
+                    future = self.stage.submit(self._encode, frame)
+                    future.add_done_callback(self._wake)
+                    self.started.append((seq, future, None))
+                else:
+                    t0 = time.perf_counter()
+                    dets = self.recognizer.infer(frame)
+                    self.started.append((seq, _Done((dets, time.perf_counter() - t0)), None))
+            except Exception as err:
+                self.started.append((seq, None, describe_error(err)))
+        while self.started and (self.started[0][1] is None or self.started[0][1].done()):
+            seq, future, error = self.started.popleft()
+            if error is not None:
+                self.conn.send(("error", seq, error))
+                continue
+            try:
+                if isinstance(future, _Done):
+                    dets, seconds = future.result()
+                else:
+                    encoded, seconds = future.result()
+                    t0 = time.perf_counter()
+                    dets = self.recognizer.finish(encoded)
+                    seconds += time.perf_counter() - t0
+                self.conn.send(("dets", seq, dets, seconds))
             except Exception as err:
                 self.conn.send(("error", seq, describe_error(err)))
+
+
+class _Done:
+    """A result computed at once, in the queue of started requests beside the backbone futures."""
+
+    def __init__(self, value) -> None:
+        self._value = value
+
+    def done(self) -> bool:
+        return True
+
+    def result(self):
+        return self._value
 
 
 def recognize_main(conn: Connection, hear: Connection) -> None:
@@ -152,9 +218,12 @@ def recognize_main(conn: Connection, hear: Connection) -> None:
         except Exception as err:
             conn.send(("error", describe_error(err)))
             return
-        sources = [conn, hear]
+        sources = [conn, hear, state.wake_r]
         while True:
             for src in wait(sources):
+                if src is state.wake_r:
+                    state.woken()
+                    continue
                 try:
                     msg = src.recv()
                 except (EOFError, OSError):
@@ -170,6 +239,7 @@ def recognize_main(conn: Connection, hear: Connection) -> None:
     except (EOFError, OSError):
         return
     finally:
+        state.close()
         if state.ring is not None:
             state.ring.close()
 

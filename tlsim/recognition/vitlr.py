@@ -70,15 +70,25 @@ class VitlrRecognizer:
 
     def infer_image(self, image) -> list[Detection]:
         """Detections for one (H, W, 3) uint8 RGB image, streamed after the previous ones."""
-        dets = self.stream.push(image)
-        return [
-            Detection(tuple(float(v) for v in box), self._states[int(s)], float(score))
-            for box, s, score in zip(dets.boxes, dets.states, dets.scores)
-        ]
+        return self._detections(self.stream.push(image))
 
     def infer(self, frame) -> list[Detection]:
         """Detections for a :class:`tlsim.render.renderer.Frame`."""
         return self.infer_image(frame.image)
+
+    def encode(self, frame):
+        """The backbone half of :meth:`infer` (it reads no history: it may run ahead, in another thread)."""
+        return self.stream.encode(frame.image)
+
+    def finish(self, encoded) -> list[Detection]:
+        """The head half of :meth:`infer`: ``infer(f)`` is ``finish(encode(f))``, frames finished in order."""
+        return self._detections(self.stream.finish(encoded))
+
+    def _detections(self, dets) -> list[Detection]:
+        return [
+            Detection(tuple(float(v) for v in box), self._states[int(s)], float(score))
+            for box, s, score in zip(dets.boxes, dets.states, dets.scores)
+        ]
 
     def npu_latency_s(self, chip: str = "rv1126") -> float:
         """The NPU timing model's per-frame (streaming) latency of this model on ``chip`` [s]."""
