@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -144,32 +145,55 @@ def test_closed_loop_with_its_own_workers_cannot_be_reset_after_close():
 
 
 def test_ctrl_c_stops_the_workers(tmp_path):
-    """Ctrl-C in a terminal reaches the whole process group; the workers leave with the main process."""
+    """Ctrl-C in a terminal, mid-episode, reaches the whole process group; the workers leave with the main process."""
     script = tmp_path / "episode.py"
     script.write_text(
         textwrap.dedent(
             """
-            import sys
+            import faulthandler, signal, sys
+            faulthandler.register(signal.SIGUSR1, all_threads=True)  # the test's stack dump if it hangs
             from tlsim.loop import EpisodeSpec, build
             loop = build(EpisodeSpec(scene="cross4", perception="vitlr3", backend="onnx", duration_s=300.0, pipeline="on"))
             print(*loop.workers.pids, flush=True)
-            loop.run()
+            steps = []
+            def progress(rec):
+                steps.append(rec)
+                if len(steps) == 15:
+                    print("running", flush=True)
+            loop.run(progress)
             """
         )
     )
-    proc = subprocess.Popen(
-        [sys.executable, str(script)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-        start_new_session=True,
-    )
+    err_path = tmp_path / "stderr.txt"
+    with open(err_path, "w") as err:
+        proc = subprocess.Popen(
+            [sys.executable, str(script)],
+            stdout=subprocess.PIPE,
+            stderr=err,
+            text=True,
+            start_new_session=True,
+        )
     try:
-        pids = [int(p) for p in proc.stdout.readline().split()]
-        assert len(pids) == 2
-        time.sleep(3.0)  # inside the episode
+        line = proc.stdout.readline()
+        while line and not line.replace(" ", "").strip().isdigit():  # the pids, not a library's banner
+            line = proc.stdout.readline()
+        pids = [int(p) for p in line.split()]
+        assert len(pids) == 2, err_path.read_text()[-2000:]
+        # Ctrl-C once the episode runs (15 steps delivered), not while it starts up.
+        line = "-"
+        while line and line.strip() != "running":  # the render worker's GL strings come first
+            line = proc.stdout.readline()
+        assert line, err_path.read_text()[-2000:]
+        # Keep reading: a child blocked on a full stdout pipe could not exit.
+        threading.Thread(target=proc.stdout.read, daemon=True).start()
+        time.sleep(0.5)
         os.killpg(proc.pid, signal.SIGINT)
-        assert proc.wait(60) != 0
+        try:
+            assert proc.wait(60) != 0
+        except subprocess.TimeoutExpired:
+            os.kill(proc.pid, signal.SIGUSR1)
+            time.sleep(1.0)
+            pytest.fail("the interrupted episode did not exit in 60 s:\n" + err_path.read_text()[-4000:])
     finally:
         if proc.poll() is None:
             proc.kill()

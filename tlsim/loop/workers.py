@@ -28,6 +28,7 @@ import socket
 import subprocess
 import sys
 from dataclasses import dataclass
+from multiprocessing import resource_tracker
 from multiprocessing.connection import Connection
 from multiprocessing.util import Finalize
 from pathlib import Path
@@ -372,6 +373,10 @@ class WorkerPool:
         # (multiprocessing's finalizers run in its child processes too, where atexit does not).
         self._live: dict = {"procs": [], "ring": None}
         Finalize(self, _shutdown, args=(self._live,), exitpriority=10)
+        # The shared-memory ring registers with multiprocessing's resource tracker, a process
+        # started on first use: start it now, so that a Ctrl-C early in the episode cannot catch
+        # it half-started (it ignores SIGINT only once running).
+        resource_tracker.ensure_running()
         try:
             if recipe is None:
                 self.render = _Proc("render")
