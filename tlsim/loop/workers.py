@@ -45,6 +45,8 @@ SLOTS = 12
 #: process have the other cores' work, and onnxruntime's spinning thread pool thrashes when its
 #: threads outnumber the free cores (the results do not depend on the thread count).
 WORKER_THREADS = 1
+#: Seconds between checks for an interrupt or a dead worker while waiting for a worker's reply.
+RECV_SLICE_S = 0.2
 #: Seconds a worker gets to stop cleanly before it is terminated.
 STOP_TIMEOUT_S = 5.0
 _PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
@@ -126,6 +128,12 @@ class _Proc:
 
     def recv(self):
         try:
+            # Wait in slices: Ctrl-C taken by another thread of this process (a library's) only
+            # raises once this thread runs Python again, which a blocking recv would put off
+            # until the worker answers; a worker that has exited is noticed too.
+            while not self.conn.poll(RECV_SLICE_S):
+                if self.proc.poll() is not None:
+                    raise EOFError
             msg = self.conn.recv()
         except (OSError, EOFError, ValueError):
             raise self._died() from None
