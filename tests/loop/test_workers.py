@@ -151,6 +151,9 @@ def test_ctrl_c_stops_the_workers(tmp_path):
         textwrap.dedent(
             """
             import faulthandler, signal, sys
+            # A terminal's foreground program: a test runner started in the background (`cmd &`
+            # in a script) passes SIGINT down ignored, and Python keeps it so.
+            signal.signal(signal.SIGINT, signal.default_int_handler)
             faulthandler.register(signal.SIGUSR1, all_threads=True)  # the test's stack dump if it hangs
             from tlsim.loop import EpisodeSpec, build
             loop = build(EpisodeSpec(scene="cross4", perception="vitlr3", backend="onnx", duration_s=300.0, pipeline="on"))
