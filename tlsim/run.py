@@ -163,12 +163,18 @@ def summary_table(report: dict) -> str:
         ("collisions", report["collisions"]),
         ("route completion", f"{report['route_completion']:.2f}"),
         ("selector accuracy", "-" if report["selector_accuracy"] is None else f"{report['selector_accuracy']:.3f}"),
+        ("false-go frames", report["false_go_frames"]),
+        ("green-start delay", _seconds(report["green_start_delay_median_s"])),
         ("simulated s", f"{report['sim_s']:.1f}"),
         ("wall s", f"{report['wall_s']:.1f}"),
         ("real-time factor", f"{report['realtime_factor']:.2f}"),
     ]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def _seconds(value: Optional[float]) -> str:
+    return "-" if value is None else f"{value:.2f} s (median)"
 
 
 def run(args: argparse.Namespace) -> tuple[dict, Optional[str]]:

@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 
 from tlsim.bench.env import bench_env
+from tlsim.bench.falsego import DEFAULT_SCENES, parse_seeds, sweep
+from tlsim.bench.falsego import summary_lines as falsego_lines
 from tlsim.bench.loop import DEFAULT_BACKENDS, bench_loop, parse_backends, summary_lines
 from tlsim.bench.render import bench_render
 from tlsim.bench.traffic import bench_traffic
@@ -45,6 +47,16 @@ def main(argv: list[str] | None = None) -> int:
     envp.add_argument("--seed", type=int, default=0)
     envp.add_argument("--json", default=None, metavar="PATH")
     _add_perception_parser(sub)
+    fg = sub.add_parser(
+        "falsego", help="false goes, reds and green-start delays of stop_line over many seeded episodes per model"
+    )
+    fg.add_argument("--models", default="vitlr1,vitlr3,vitlr5", help="ViTLR models, comma-separated")
+    fg.add_argument("--seeds", default="0-49", help="episode seeds, e.g. 0-49 (default); seed s runs scene s %% N")
+    fg.add_argument("--scenes", default=",".join(DEFAULT_SCENES), help="scenes, comma-separated")
+    fg.add_argument("--backend", default="int8", help="ViTLR runtime (default int8, the fast INT8 one)")
+    fg.add_argument("--duration", type=float, default=45.0, help="seconds per episode after the ego departs")
+    fg.add_argument("--out", default="out/falsego", help="folder of the episodes and summary.json (resumes)")
+    fg.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -63,6 +75,22 @@ def main(argv: list[str] | None = None) -> int:
                 print(line, file=sys.stderr)
         elif args.target == "perception":
             result = _run_perception(args)
+        elif args.target == "falsego":
+            result = sweep(
+                Path(args.out),
+                [m.strip() for m in args.models.split(",") if m.strip()],
+                parse_seeds(args.seeds),
+                tuple(s.strip() for s in args.scenes.split(",") if s.strip()),
+                backend=args.backend,
+                duration_s=args.duration,
+                progress=lambda line: print(line, file=sys.stderr, flush=True),
+            )
+            for line in falsego_lines(result):
+                print(line, file=sys.stderr)
+            result = {
+                **result,
+                "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
+            }
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)

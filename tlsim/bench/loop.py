@@ -108,6 +108,8 @@ def _run(spec: EpisodeSpec, profile: bool) -> tuple[dict, str]:
         "ms_per_step": {k: round(v / steps * 1000, 2) for k, v in result.timings.items()},
         "peak_rss_mb": round(main_rss + worker_rss, 1),
         "peak_rss_workers_mb": round(worker_rss, 1),
+        "false_go_frames": report["false_go_frames"],
+        "green_start_delay_median_s": report["green_start_delay_median_s"],
     }
     if profiles is not None:
         figures["profile"] = {stage: _top(p, steps) for stage, p in profiles.items()}

@@ -40,6 +40,7 @@ from tlsim.render.renderer import Frame, Renderer
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.schema import Conditions, EgoRoute
 from tlsim.selector import EgoLaneSelector, SelectorConfig, SelectorOutput, SelectorStats
+from tlsim.selector.falsego import false_go_cause, is_false_go
 from tlsim.signals import SignalState
 from tlsim.traffic.session import SessionConfig, TrafficSession, is_sumo_error
 
@@ -402,7 +403,12 @@ class ClosedLoop:
         out = sensed.output
         if stop is not None and self.sensing.scored and stop.distance_m <= SELECTOR_RANGE_M:
             # Beyond SELECTOR_RANGE_M the heads are too small for any camera: not scored.
-            self.stats.update(true_state, out.state)
+            cause = None
+            if is_false_go(true_state, out.state):
+                cause = false_go_cause(out, self.world.camera, pose, heads, nearby)
+            self.stats.update(true_state, out.state, t_s, stop.distance_m, cause, stop.lane_id)
+        elif self.sensing.scored:
+            self.stats.gap()
         t3 = time.perf_counter()
         obs = self._observation(t_s, stop, true_state, out, leader)
         T["traffic"] += t1 - t0

@@ -143,6 +143,8 @@ def episode_report(spec: EpisodeSpec, result: EpisodeResult, loop: ClosedLoop) -
         "hard_brakes": s["hard_brakes"],
         "route_completion": s["route_completion"],
         "selector_accuracy": result.selector["accuracy"],
+        "false_go_frames": result.selector["false_go_frames"],
+        "green_start_delay_median_s": result.selector["green_start_delay_median_s"],
         "selector": result.selector,
         "sim_s": round(result.sim_s, 3),
         "wall_s": round(result.wall_s, 3),

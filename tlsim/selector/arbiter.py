@@ -55,6 +55,9 @@ class TemporalArbiter:
 
     def __init__(self, config: ArbiterConfig = ArbiterConfig()) -> None:
         self.config = config
+        #: When a list, every update's inputs are appended to it: ``[t_s, raw, score, distance, crowd]``
+        #: (for :mod:`tlsim.selector.replay`).
+        self.trace: Optional[list] = None
         self.reset()
 
     def reset(self) -> None:
@@ -73,14 +76,30 @@ class TemporalArbiter:
         return float("inf") if self._last_agree_t is None else t_s - self._last_agree_t
 
     def update(
-        self, raw: Optional[SignalState], score: float, t_s: float, head_distance_m: Optional[float] = None
+        self,
+        raw: Optional[SignalState],
+        score: float,
+        t_s: float,
+        head_distance_m: Optional[float] = None,
+        crowd: int = 0,
     ) -> SignalState:
         """Feed one frame (``raw=None`` for no selection); returns the arbitrated state.
 
         ``head_distance_m`` is the distance to the nearest governing head [m] (None = unknown,
         e.g. it is out of view close to the line): rule 4 applies within
-        ``green_confirm_range_m`` of it.
+        ``green_confirm_range_m`` of it. ``crowd`` is the number of other heads' crosses inside
+        the selected head's circle.
         """
+        if self.trace is not None:
+            self.trace.append(
+                [
+                    round(t_s, 3),
+                    None if raw is None else raw.name,
+                    round(float(score), 4),
+                    None if head_distance_m is None else round(float(head_distance_m), 2),
+                    crowd,
+                ]
+            )
         cfg = self.config
         if raw == SignalState.RED or raw == SignalState.RED_YELLOW:
             self._last_red_t = t_s

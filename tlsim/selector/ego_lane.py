@@ -161,11 +161,11 @@ class EgoLaneSelector:
         governing = {h.id for h in heads}
         cam = self.camera.camera_position_world(est_pose)
         others = self.project([h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose)
-        chosen = self._match(detections, projections, others)
+        chosen, crowd = self._match(detections, projections, others)
         raw = chosen.state if chosen is not None else None
         # Depth of the nearest governing head in front; None when none is (close to the line).
         distance = min((p.depth_m for p in projections), default=None)
-        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s, distance)
+        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s, distance, crowd)
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
 
     def _faces(self, head: SignalHead, cam_world: np.ndarray) -> bool:
@@ -181,8 +181,10 @@ class EgoLaneSelector:
     @staticmethod
     def _match(
         detections: Sequence[Detection], governing: Sequence[Projection], others: Sequence[Projection]
-    ) -> Optional[Detection]:
-        """The detection taken for the governing heads, or ``None``.
+    ) -> tuple[Optional[Detection], int]:
+        """The detection taken for the governing heads (or ``None``), and its crowding.
+
+        The crowding is the number of other heads' crosses inside the taken head's circle.
 
         Detections are assigned jointly to every projected head, governing or not, one detection
         per head, minimising the sum of squared distances relative to each circle's radius, and
@@ -195,7 +197,7 @@ class EgoLaneSelector:
         Of the governing heads left, the detection nearest its cross (relative to the radius) wins.
         """
         if not detections or not governing:
-            return None
+            return None, 0
         from scipy.optimize import linear_sum_assignment  # lazy: scipy.optimize takes 0.7 s to import
 
         heads = list(governing) + list(others)
@@ -205,17 +207,19 @@ class EgoLaneSelector:
         dist = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1])
         inside = dist <= radius[None, :]
         if not inside[:, : len(governing)].any():
-            return None
+            return None, 0
         rel = dist / radius[None, :]
         outside_cost = 1e6  # larger than any sum of in-circle costs: such pairs are never preferred
         rows, cols = linear_sum_assignment(np.where(inside, rel**2, outside_cost))
-        chosen, best = None, math.inf
+        chosen, best, crowding = None, math.inf, 0
         for i, j in zip(rows, cols):
             if j >= len(governing) or not inside[i, j]:
                 continue
-            crowd = np.hypot(uv[:, 0] - uv[j, 0], uv[:, 1] - uv[j, 1]) < 0.5 * radius[j]
+            spacing = np.hypot(uv[:, 0] - uv[j, 0], uv[:, 1] - uv[j, 1])
+            crowd = spacing < 0.5 * radius[j]
             if crowd.sum() > 1 and inside[:, j].sum() < crowd.sum():
                 continue
             if rel[i, j] < best:
                 chosen, best = detections[i], float(rel[i, j])
-        return chosen
+                crowding = int((spacing[len(governing) :] <= radius[j]).sum())
+        return chosen, crowding

@@ -3,7 +3,7 @@
 ``baseline.json`` maps each case name to ``{"status", "red_violations", "amber_violations"}``,
 plus, for reading the baseline on its own (the matrix, the claims in the README), the case's
 ``agent``, ``perception``, ``backend`` and ``group`` and its ``stopped_correctly``,
-``false_stops`` and ``selector_accuracy``.
+``false_stops``, ``selector_accuracy``, ``false_go_frames`` and ``green_start_delay_median_s``.
 A regression is a case that passed in the baseline and now fails or errors, or whose red or amber
 violation count went up (except where the case passes and its ``expect`` asks for at least that
 many violations, as the signal-blind reference agents do: more of them is no regression). A case
@@ -39,7 +39,7 @@ def load_baseline(path: Optional[str | Path]) -> dict:
 
 
 #: Kept for the record and the matrix; the regression rule reads only ``status`` and ``COUNTS``.
-RECORDED = ("stopped_correctly", "false_stops", "selector_accuracy")
+RECORDED = ("stopped_correctly", "false_stops", "selector_accuracy", "false_go_frames", "green_start_delay_median_s")
 CASE_KEYS = ("agent", "perception", "backend", "group")
 
 

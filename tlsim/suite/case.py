@@ -44,7 +44,8 @@ from tlsim.scenes.schema import LocalizationNoise, Occluder
 #: Condition groups of the matrix report (the rows' second key).
 GROUPS = ("nominal", "neighbour", "occlusion", "lighting", "localization", "edge")
 
-#: Metrics an ``expect`` entry may name (counts from the judge, plus score and completion in 0..1).
+#: Metrics an ``expect`` entry may name (counts from the judge, plus score and completion in 0..1,
+#: and the selector's false-go frames: :mod:`tlsim.selector.falsego`).
 METRICS = (
     "red_violations",
     "amber_violations",
@@ -54,6 +55,7 @@ METRICS = (
     "hard_brakes",
     "score",
     "route_completion",
+    "false_go_frames",
 )
 
 Arrival = Literal["red", "green", "red_to_green", "yellow_inside_dilemma", "yellow_outside_dilemma"]

@@ -2,7 +2,7 @@
 
 The matrix is the closed-loop counterpart of the ViTLR paper's Table II: agents x perception
 (gt-boxes, vitlr1, vitlr3) rows, condition-group columns; each cell sums red violations (R), amber
-violations (A), correct stops (S) and false stops (F) over the cases that ran in it.
+violations (A), correct stops (S), false stops (F) and false-go frames (G) over the cases that ran in it.
 All links in ``report.html`` are relative to the output folder and only name files that exist.
 """
 
@@ -18,7 +18,13 @@ from tlsim.fsutil import atomic_write_text
 from tlsim.suite.case import GROUPS
 
 MATRIX_PERCEPTIONS = ("gt-boxes", "none", "vitlr1", "vitlr3")
-CELL_KEYS = (("red_violations", "R"), ("amber_violations", "A"), ("stopped_correctly", "S"), ("false_stops", "F"))
+CELL_KEYS = (
+    ("red_violations", "R"),
+    ("amber_violations", "A"),
+    ("stopped_correctly", "S"),
+    ("false_stops", "F"),
+    ("false_go_frames", "G"),
+)
 
 
 def matrix(results: list[dict]) -> dict:
@@ -28,7 +34,7 @@ def matrix(results: list[dict]) -> dict:
     perception); the cell shows their mean: where the counts tie, it separates recognizers.
     """
     cells: dict = defaultdict(
-        lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "cases": 0, "skipped": 0, "acc": []})
+        lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "G": 0, "cases": 0, "skipped": 0, "acc": []})
     )
     for r in results:
         cell = cells[(r.get("agent", "?"), r.get("perception", "?"))][r.get("group", "nominal")]
@@ -37,7 +43,7 @@ def matrix(results: list[dict]) -> dict:
             continue
         cell["cases"] += 1
         for key, short in CELL_KEYS:
-            cell[short] += int(r["metrics"][key])
+            cell[short] += int(r["metrics"].get(key) or 0)
         acc = r["metrics"].get("selector_accuracy")
         if acc is not None:
             cell["acc"].append(float(acc))
@@ -126,15 +132,15 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
         "",
         "## Cases",
         "",
-        "| case | status | score | red | amber | stops | false stops | selector acc. | events | why |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| case | status | score | red | amber | stops | false stops | false-go frames | selector acc. | events | why |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         why = "; ".join(r.get("reasons", [])).replace("|", "/")
         lines.append(
             f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | "
             f"{_metric(r, 'amber_violations')} | {_metric(r, 'stopped_correctly')} | {_metric(r, 'false_stops')} | "
-            f"{_metric(r, 'selector_accuracy')} | {', '.join(_events(r))} | {why} |"
+            f"{_metric(r, 'false_go_frames')} | {_metric(r, 'selector_accuracy')} | {', '.join(_events(r))} | {why} |"
         )
     atomic_write_text(path, "\n".join(lines) + "\n")
 
@@ -172,7 +178,7 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
         )
     parts.append(
         "</table><h2>Cases</h2><table><tr><th>thumbnail</th><th>case</th><th>outcome</th><th>score</th><th>R</th><th>A</th>"
-        "<th>S</th><th>F</th><th>selector accuracy</th><th>events</th><th>evidence</th></tr>"
+        "<th>S</th><th>F</th><th>G</th><th>selector accuracy</th><th>events</th><th>evidence</th></tr>"
     )
     for r in results:
         arts = r.get("artifacts", {})
@@ -201,7 +207,7 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
             f"{' / ' + e(str(r['backend'])) if r.get('backend') else ''} · seed {r.get('seed')} · {e(str(r.get('group')))}</small></td>"
             f"<td>{e(r['status'])}{reasons}{checks}</td><td>{_metric(r, 'score')}</td><td>{_metric(r, 'red_violations')}</td>"
             f"<td>{_metric(r, 'amber_violations')}</td><td>{_metric(r, 'stopped_correctly')}</td><td>{_metric(r, 'false_stops')}</td>"
-            f"<td>{_metric(r, 'selector_accuracy')}</td><td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>"
+            f"<td>{_metric(r, 'false_go_frames')}</td><td>{_metric(r, 'selector_accuracy')}</td><td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>"
         )
     parts.append("</table></body></html>")
     atomic_write_text(path, "\n".join(parts) + "\n")

@@ -102,11 +102,12 @@ def _episode(case: Case, episode: EpisodeSpec) -> dict:
     result, _ = record(loop, episode, hooks=[ev], title=title)
     ev.finish(result.records)
     s = result.summary
-    metrics = {k: s[k] for k in METRICS}
+    metrics = {k: (s[k] if k in s else result.selector.get(k, 0)) for k in METRICS}
     metrics["score"] = round(float(metrics["score"]), 6)
     metrics["route_completion"] = round(float(metrics["route_completion"]), 6)
     acc = result.selector.get("accuracy")
     metrics["selector_accuracy"] = None if acc is None else round(float(acc), 6)
+    metrics["green_start_delay_median_s"] = result.selector.get("green_start_delay_median_s")
     loc_errors = [r.loc_error for r in result.records]
     exercised = checks.evaluate(spec, result.records, s["events"], loop.hdmap, loop.first_stop, loc_errors, ev)
     reasons = [
