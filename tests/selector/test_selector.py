@@ -28,8 +28,12 @@ def test_selects_the_ego_lane_head_not_its_neighbour(cross4_map):
     proj = {p.head_id: p for p in sel.project(governing + arrow, pose)}
     dets = [_det(proj[h.id].uv, S.GREEN) for h in governing] + [_det(proj[h.id].uv, S.RED) for h in arrow]
     out = sel.select(dets, governing, pose, 0.0, other_heads=governing + arrow)
-    assert out.raw_state == S.GREEN and out.state == S.GREEN and out.chosen is not None
+    assert out.raw_state == S.GREEN and out.chosen is not None and out.chosen.state == S.GREEN
     assert len(out.projections) == len(governing)
+    # A first GREEN needs confirmation (the arbiter); the neighbour's RED never enters.
+    for i in range(1, 30):
+        out = sel.select(dets, governing, pose, i / 15, other_heads=governing + arrow)
+    assert out.state == S.GREEN
 
 
 def test_radius_grows_with_uncertainty_and_nearness(cross4_map):
@@ -52,73 +56,110 @@ def test_nothing_inside_the_circle_gives_no_selection(cross4_map):
     assert out.raw_state is None and out.state == S.UNKNOWN
 
 
-def test_arbiter_rules():
-    arb = TemporalArbiter(
-        ArbiterConfig(hold_timeout_s=1.0, yellow_after_red_s=1.5, confirm_frames=2, green_confirm_s=1.0)
-    )
-    assert arb.update(S.RED, 0.9, 0.0) == S.RED  # from UNKNOWN at once
-    assert arb.update(S.YELLOW, 0.9, 0.5) == S.RED  # yellow straight after red stays red
-    assert arb.update(None, 0.0, 1.2) == S.RED  # gap held
-    assert arb.update(None, 0.0, 2.5) == S.UNKNOWN  # held too long
-    for t in (3.0, 3.2, 3.4, 3.6, 3.8):  # green needs a second of evidence
-        assert arb.update(S.GREEN, 0.9, t) == S.UNKNOWN
-    assert arb.update(S.GREEN, 0.9, 4.0) == S.GREEN
-    assert arb.update(S.RED, 0.9, 4.1) == S.GREEN  # one frame of red is flicker
-    assert arb.update(S.GREEN, 0.9, 4.2) == S.GREEN
-    assert arb.update(S.RED, 0.9, 4.3) == S.GREEN
-    assert arb.update(S.RED, 0.9, 4.4) == S.RED  # two frames confirm
-    assert arb.update(S.OFF, 0.0, 4.5) == S.RED  # off holds the colour
-    assert 0.0 < arb.confidence <= 1.0 and arb.age_s(4.5) == pytest.approx(0.1)
+DT = 1 / 15
+PROGRAM = frozenset({(S.RED, S.GREEN), (S.GREEN, S.YELLOW), (S.YELLOW, S.RED)})  # cross4's
 
 
-def test_arbiter_releases_a_stop_to_green_only_on_a_second_of_green():
-    arb = TemporalArbiter(ArbiterConfig(confirm_frames=2, green_confirm_s=1.0, green_max_gap_s=0.5))
-    assert arb.update(S.RED, 0.9, 0.0) == S.RED
-    # Half a second of GREEN (a misread 3 m before the line) does not release the stop.
-    for t in (0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
-        assert arb.update(S.GREEN, 0.9, t) == S.RED
-    # Another colour breaks the run: the second counts again from the next GREEN.
-    assert arb.update(S.RED, 0.9, 0.7) == S.RED
-    for t in (0.8, 1.0, 1.2, 1.4, 1.6):
-        assert arb.update(S.GREEN, 0.9, t) == S.RED
-    # Missed frames (None) and OFF inside the run do not break it ...
-    assert arb.update(None, 0.0, 1.7) == S.RED
-    assert arb.update(S.OFF, 0.0, 1.8) == S.RED
-    assert arb.update(S.GREEN, 0.9, 1.8) == S.GREEN  # 0.8 .. 1.8 s of GREEN
-    # ... but a gap longer than green_max_gap_s does.
+def _stream(arb, readings, t0=0.0, distance_m=5.0, score=0.9, crowd=0):
+    """Feed ``readings`` at 15 Hz; returns the outputs."""
+    return [
+        arb.update(r, score if r is not None else 0.0, t0 + i * DT, distance_m, crowd, PROGRAM, "g")
+        for i, r in enumerate(readings)
+    ]
+
+
+def _red_for(arb, seconds, distance_m=5.0):
+    out = _stream(arb, [S.RED] * int(seconds * 15), distance_m=distance_m)
+    assert out[-1] == S.RED
+    return len(out) * DT
+
+
+@pytest.mark.parametrize("distance_m", [3.0, 80.0])
+@pytest.mark.parametrize("blip_frames", [1, 8])  # one frame, and 0.5 s
+def test_a_green_blip_during_red_is_rejected_near_and_far(distance_m, blip_frames):
+    arb = TemporalArbiter()
+    t = _red_for(arb, 3.0, distance_m)
+    out = _stream(arb, [S.GREEN] * blip_frames + [S.RED] * 5, t, distance_m)
+    assert S.GREEN not in out
+    # Missed frames inside the blip do not make it count as longer.
+    out = _stream(arb, [S.GREEN, None, S.GREEN, S.OFF, S.GREEN, S.GREEN, None, S.GREEN], t + 1.0, distance_m)
+    assert S.GREEN not in out
+
+
+def test_a_yellow_after_a_long_red_is_rejected():
+    arb = TemporalArbiter()
+    t = _red_for(arb, 10.0)
+    # Four seconds of confident YELLOW reads after red: cross4's program never goes red -> yellow.
+    assert set(_stream(arb, [S.YELLOW] * 60, t)) == {S.RED}
+    # Without a program the national default (no red -> yellow either) holds it too.
     arb.reset()
-    arb.update(S.RED, 0.9, 0.0)
-    assert arb.update(S.GREEN, 0.9, 0.2) == S.RED
-    assert arb.update(None, 0.0, 0.5) == S.RED
-    assert arb.update(S.GREEN, 0.9, 1.3) == S.RED  # 1.1 s after the first, but unseen for 1.1 s
-    for t in (1.7, 2.1):
-        assert arb.update(S.GREEN, 0.9, t) == S.RED
-    assert arb.update(S.GREEN, 0.9, 2.3) == S.GREEN  # 1.3 .. 2.3 s
-    # Stopping colours still switch on the short rule.
-    assert arb.update(S.YELLOW, 0.9, 2.4) == S.GREEN
-    assert arb.update(S.YELLOW, 0.9, 2.5) == S.YELLOW
-    # After a red, an UNKNOWN in between does not shorten the wait for GREEN ...
+    arb.update(S.RED, 0.9, 0.0, 5.0)
+    assert {arb.update(S.YELLOW, 0.9, (i + 1) * DT, 5.0) for i in range(30)} == {S.RED}
+    # Overwhelming evidence does switch (a program the map does not know).
+    assert S.YELLOW in _stream(arb, [S.YELLOW] * 150, 3.0)
+
+
+@pytest.mark.parametrize(("distance_m", "within_s"), [(3.0, 0.7), (25.0, 0.7), (80.0, 1.5)])
+def test_a_true_red_to_green_onset_is_accepted_within_the_documented_delay(distance_m, within_s):
+    # The need: go_frames (8) x (1 + max(0, d - 30) / 40) confident frames; at p = 0.9 and 15 Hz,
+    # 0.6 s near the line and 1.3 s at 80 m.
+    arb = TemporalArbiter()
+    t = _red_for(arb, 3.0, distance_m)
+    out = _stream(arb, [S.GREEN] * 30, t, distance_m)
+    first = out.index(S.GREEN)
+    assert first * DT <= within_s
+    assert all(s == S.GREEN for s in out[first:])
+
+
+def test_less_confident_and_crowded_reads_need_longer():
+    def delay(score=0.9, crowd=0):
+        arb = TemporalArbiter()
+        t = _red_for(arb, 2.0)
+        return _stream(arb, [S.GREEN] * 60, t, score=score, crowd=crowd).index(S.GREEN)
+
+    assert delay(score=0.5) > delay() and delay(crowd=2) > delay()
+
+
+def test_stopping_changes_are_quick_and_gaps_are_held():
+    arb = TemporalArbiter(ArbiterConfig(hold_timeout_s=1.0))
+    assert _stream(arb, [S.RED])[-1] == S.RED  # the first red at once
+    out = _stream(arb, [S.GREEN] * 20, 1.0)
+    assert out[-1] == S.GREEN
+    assert _stream(arb, [S.YELLOW, S.YELLOW], 3.0)[-1] == S.YELLOW  # green -> yellow: two frames
+    assert arb.update(S.OFF, 0.0, 3.5, 5.0, 0, PROGRAM, "g") == S.YELLOW  # off holds the colour
+    assert arb.update(None, 0.0, 4.5, 5.0, 0, PROGRAM, "g") == S.UNKNOWN  # held too long
+    assert 0.0 <= arb.confidence <= 1.0
+    # GREEN -> RED is not in the program, but it is a change towards stopping: quick all the same.
     arb.reset()
-    arb.update(S.RED, 0.9, 0.0)
-    assert arb.update(None, 0.0, 2.5) == S.UNKNOWN
-    assert arb.update(S.GREEN, 0.9, 2.6) == S.UNKNOWN
-    assert arb.update(S.GREEN, 0.9, 2.7) == S.UNKNOWN
-    # ... but GREEN seen again after a gap in a GREEN (a truck hiding the head) returns at once.
-    arb.reset()
-    for t in (0.0, 0.4, 0.8, 1.0):
-        arb.update(S.GREEN, 0.9, t)
+    _stream(arb, [S.RED] + [S.GREEN] * 20)
+    assert _stream(arb, [S.RED, S.RED], 2.0)[-1] == S.RED
+
+
+def test_a_new_governing_group_starts_afresh():
+    arb = TemporalArbiter()
+    _stream(arb, [S.RED] + [S.GREEN] * 20)
     assert arb.state == S.GREEN
-    assert arb.update(None, 0.0, 3.5) == S.UNKNOWN
-    assert arb.update(S.GREEN, 0.9, 3.6) == S.GREEN
-    # Far from the governing head a false GREEN is recoverable: two frames switch, as before.
-    arb.reset()
-    arb.update(S.RED, 0.9, 0.0, head_distance_m=60.0)
-    assert arb.update(S.GREEN, 0.9, 0.1, head_distance_m=59.0) == S.RED
-    assert arb.update(S.GREEN, 0.9, 0.2, head_distance_m=58.0) == S.GREEN
-    arb.reset()
-    arb.update(S.RED, 0.9, 0.0, head_distance_m=12.0)
-    assert arb.update(S.GREEN, 0.9, 0.1, head_distance_m=11.0) == S.RED
-    assert arb.update(S.GREEN, 0.9, 0.2, head_distance_m=10.0) == S.RED
+    # The next junction's RED: a new group, so no GREEN -> RED history is carried over.
+    assert arb.update(S.RED, 0.9, 5.0, 80.0, 0, PROGRAM, "next") == S.RED
+
+
+def test_a_crowded_arrow_head_does_not_lend_its_state_to_the_straight_head(tjunction_map):
+    # A straight-on ego at 60 m: the left arrow 0.5 m beside its through head reads GREEN, the
+    # through head (truly red) is missed on the pole nearest the arrow. The arrow's detection
+    # lies inside the through head's circle, but it never becomes the ego's state.
+    cam = Camera()
+    through, arrow, pose = _tjunction_east_approach(tjunction_map, 60.0)
+    sel = EgoLaneSelector(cam, [0.5, 0.5, 0.01, 0.004])
+    proj = {p.head_id: p for p in sel.project(through + arrow, pose)}
+    far_through = [h for h in through if h.placement != "near_side_pole"] or through
+    t = min(far_through, key=lambda h: min(abs(proj[a.id].uv[0] - proj[h.id].uv[0]) for a in arrow))
+    a = min(arrow, key=lambda h: abs(proj[h.id].uv[0] - proj[t.id].uv[0]))
+    assert math.dist(proj[a.id].uv, proj[t.id].uv) < proj[t.id].radius_px, "the arrow is not crowding: no test"
+    red = [_det(proj[h.id].uv, S.RED, 1.0) for h in through if h.id != t.id]
+    for i in range(60):
+        dets = red + [_det(proj[a.id].uv, S.GREEN, 1.0)] if i < 15 else [_det(proj[a.id].uv, S.GREEN, 1.0)]
+        out = sel.select(dets, through, pose, i * DT, other_heads=through + arrow)
+        assert out.state != S.GREEN and out.raw_state != S.GREEN
 
 
 @pytest.fixture(scope="module")

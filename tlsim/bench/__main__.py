@@ -47,16 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     envp.add_argument("--seed", type=int, default=0)
     envp.add_argument("--json", default=None, metavar="PATH")
     _add_perception_parser(sub)
-    fg = sub.add_parser(
-        "falsego", help="false goes, reds and green-start delays of stop_line over many seeded episodes per model"
-    )
-    fg.add_argument("--models", default="vitlr1,vitlr3,vitlr5", help="ViTLR models, comma-separated")
-    fg.add_argument("--seeds", default="0-49", help="episode seeds, e.g. 0-49 (default); seed s runs scene s %% N")
-    fg.add_argument("--scenes", default=",".join(DEFAULT_SCENES), help="scenes, comma-separated")
-    fg.add_argument("--backend", default="int8", help="ViTLR runtime (default int8, the fast INT8 one)")
-    fg.add_argument("--duration", type=float, default=45.0, help="seconds per episode after the ego departs")
-    fg.add_argument("--out", default="out/falsego", help="folder of the episodes and summary.json (resumes)")
-    fg.add_argument("--json", default=None, metavar="PATH")
+    _add_falsego_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -76,21 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.target == "perception":
             result = _run_perception(args)
         elif args.target == "falsego":
-            result = sweep(
-                Path(args.out),
-                [m.strip() for m in args.models.split(",") if m.strip()],
-                parse_seeds(args.seeds),
-                tuple(s.strip() for s in args.scenes.split(",") if s.strip()),
-                backend=args.backend,
-                duration_s=args.duration,
-                progress=lambda line: print(line, file=sys.stderr, flush=True),
-            )
-            for line in falsego_lines(result):
-                print(line, file=sys.stderr)
-            result = {
-                **result,
-                "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
-            }
+            result = _run_falsego(args)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
@@ -101,6 +78,39 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     return 0
+
+
+def _add_falsego_parser(sub) -> None:
+    """``falsego``: reds, false goes and green-start delays of stop_line over seeded episodes."""
+    fg = sub.add_parser(
+        "falsego", help="false goes, reds and green-start delays of stop_line over many seeded episodes per model"
+    )
+    fg.add_argument("--models", default="vitlr1,vitlr3,vitlr5", help="ViTLR models, comma-separated")
+    fg.add_argument("--seeds", default="0-49", help="episode seeds, e.g. 0-49 (default); seed s runs scene s %% N")
+    fg.add_argument("--scenes", default=",".join(DEFAULT_SCENES), help="scenes, comma-separated")
+    fg.add_argument("--backend", default="int8", help="ViTLR runtime (default int8, the fast INT8 one)")
+    fg.add_argument("--duration", type=float, default=45.0, help="seconds per episode after the ego departs")
+    fg.add_argument("--out", default="out/falsego", help="folder of the episodes and summary.json (resumes)")
+    fg.add_argument("--json", default=None, metavar="PATH")
+
+
+def _run_falsego(args) -> dict:
+    result = sweep(
+        Path(args.out),
+        [m.strip() for m in args.models.split(",") if m.strip()],
+        parse_seeds(args.seeds),
+        tuple(s.strip() for s in args.scenes.split(",") if s.strip()),
+        backend=args.backend,
+        duration_s=args.duration,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
+    for line in falsego_lines(result):
+        print(line, file=sys.stderr)
+    # The events are in OUT/summary.json; stdout gets their count.
+    return {
+        **result,
+        "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
+    }
 
 
 def _add_perception_parser(sub) -> None:

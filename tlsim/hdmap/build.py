@@ -11,6 +11,7 @@ import math
 import xml.etree.ElementTree as ET
 import xml.sax
 from collections import defaultdict
+from dataclasses import replace
 from pathlib import Path
 from typing import Iterable, Sequence
 
@@ -147,8 +148,10 @@ def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], s
         tls_id = tls.getID()
         for approach, ordered in _approach_groups(tls, lanes, additional):
             approach_groups = []
+            programs = _programs(tls, additional)
             for k, members in enumerate(ordered):
                 group = _signal_group(f"{tls_id}/{approach}/{k}", tls_id, approach, members, len(ordered), lanes)
+                group = replace(group, transitions=program_transitions(programs, group.link_indices[0]))
                 groups[group.id] = group
                 approach_groups.append(group)
                 for link in _group_links(group, members):
@@ -199,12 +202,10 @@ def _approach_groups(
     whose states agree in every phase of every program; an approach's groups are ordered right to
     left.
     """
-    tls_id = tls.getID()
     conns = [c for c in tls.getConnections()]  # (inLane, outLane, linkIndex)
     if not conns:
         return []
-    programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
-    programs += additional.get(tls_id, [])
+    programs = _programs(tls, additional)
     n_links = max(i for _, _, i in conns) + 1
     sig = _signatures(programs, n_links)
     by_approach: dict[str, dict[tuple, list[tuple]]] = defaultdict(lambda: defaultdict(list))
@@ -221,6 +222,23 @@ def _approach_groups(
         (approach, sorted(sig_groups.values(), key=lambda g: (min(c[0].getIndex() for c in g), min(c[2] for c in g))))
         for approach, sig_groups in sorted(by_approach.items())
     ]
+
+
+def _programs(tls, additional: dict[str, list[list[str]]]) -> list[list[str]]:
+    """Every program of ``tls`` (the net's and the additional files'), as lists of phase state strings."""
+    programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
+    return programs + additional.get(tls.getID(), [])
+
+
+def program_transitions(programs: Sequence[Sequence[str]], link_index: int) -> frozenset:
+    """The ``(from, to)`` state changes of link ``link_index`` over ``programs`` (cyclic, each program on its own)."""
+    out = set()
+    for prog in programs:
+        states = [SignalState.from_sumo(ph[link_index]) if link_index < len(ph) else SignalState.UNKNOWN for ph in prog]
+        for a, b in zip(states, states[1:] + states[:1]):
+            if a != b:
+                out.add((a, b))
+    return frozenset(out)
 
 
 def _signal_group(

@@ -109,6 +109,9 @@ class SignalGroup:
         link_indices: the links it drives; ``link_indices[0]`` is the representative.
         lanes: the approach lanes it serves.
         arrow: ``left``/``right`` when it is a protected-turn group with arrow lamps.
+        transitions: the state changes its programs make, ``(from, to)`` pairs of
+            :class:`~tlsim.signals.SignalState` (phase to next phase, cyclic, over every program
+            the map was built from); empty when the map has no program for it.
     """
 
     id: str
@@ -117,6 +120,7 @@ class SignalGroup:
     link_indices: tuple[int, ...]
     lanes: tuple[str, ...]
     arrow: Arrow
+    transitions: frozenset = frozenset()
 
 
 @dataclass(frozen=True)

@@ -200,7 +200,8 @@ class ClosedLoop:
                 self._end_episode()
                 raise
         self.localizer = Localizer(w.conditions.localization_noise, np.random.default_rng(w.seed + LOCALIZER_SALT))
-        self.selector = EgoLaneSelector(w.camera, self.localizer.sigma, SelectorConfig())
+        programs = {gid: g.transitions for gid, g in w.hdmap.groups.items() if g.transitions}
+        self.selector = EgoLaneSelector(w.camera, self.localizer.sigma, SelectorConfig(), programs)
         self.judge = Judge(w.hdmap)
         self.stats = SelectorStats()
         self.sensing.reset(w.seed, self.selector)

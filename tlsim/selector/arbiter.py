@@ -1,30 +1,52 @@
-"""Temporal arbitration of the per-frame ego-lane state.
+"""Temporal arbitration of the per-frame ego-lane state, aware of the signal's program.
 
-Rules, in order, applied to each frame's raw selection:
+Each frame's raw selection (a colour, or nothing) and its calibrated confidence ``p`` (the
+detection's score: a probability when the model has a calibration, see
+:mod:`tlsim.vitlr.calibration`) go in; a stable state comes out. The rules, in order:
 
 1. **Hold through gaps:** a frame with no selection, OFF or UNKNOWN keeps the last colour for up
-   to ``hold_timeout_s`` after it was last seen; after that the output is UNKNOWN. (LED flicker,
-   occlusion and missed detections are short; a real outage is not.)
-2. **No yellow straight after red:** YELLOW within ``yellow_after_red_s`` of the last RED is taken
-   as RED (right-hand European and US cycles never go red -> yellow; it is a misread).
-3. **Hysteresis:** the output switches to a new colour only after ``confirm_frames`` consecutive
-   frames agree on it; from UNKNOWN it switches at once (except to GREEN: rule 4).
-4. **Green needs longer evidence:** a switch to GREEN when the last colour output was not GREEN
-   (RED, YELLOW, RED_YELLOW, or no colour yet since the reset; an UNKNOWN in between does not
-   count) also needs the GREEN frames to span ``green_confirm_s``, when the governing head is
-   within ``green_confirm_range_m`` or its distance is unknown. Frames with no colour in
-   between (missed detections, OFF) do not break the run unless GREEN is unseen for more than
-   ``green_max_gap_s``; another colour breaks it. Seeing GREEN again after a gap in a GREEN (a
-   truck ahead hiding the head) follows rule 3. Why: a wrong GREEN is the one misread that makes
-   a stopping car go (with a fine-tuned ViTLR-3 in the suite, a red arrow read GREEN for half a
-   second 3 m before the line, and the car ran the red), while a late true GREEN costs under a
-   second of waiting (the judge allows 3 s to pull away at a new green). Farther out a false
-   GREEN is recoverable (the car can still stop when the next frames read red again), and a
-   slower approach there only shifts when the car meets the next change. Switches to RED,
-   RED_YELLOW and YELLOW keep rule 3: erring towards stopping is safe.
+   to ``hold_timeout_s`` after a frame last agreed with it; after that the output is UNKNOWN
+   (LED flicker, occlusion and missed detections are short; a real outage is not).
+2. **Evidence for a change:** a colour other than the output's is a *candidate*. Each frame that
+   reads it adds its ``p`` to the candidate's evidence [confident frames]; a frame that reads the
+   output's colour or a third colour ends the candidate, and so does a gap of more than
+   ``max_gap_s`` without it. The output switches when the evidence reaches the change's need:
 
-Confidence is an exponential average of the scores of frames that agree with the output, and
-age is the time since a frame last agreed with it.
+   ====================================  ==================================================
+   change (from the last colour output)  evidence needed [confident frames]
+   ====================================  ==================================================
+   towards stopping (GREEN -> YELLOW,    ``stop_frames``, legal or not (erring towards
+   anything -> RED or RED_YELLOW)        stopping is safe); the first RED or RED_YELLOW of
+                                         a group needs one frame, a first YELLOW
+                                         ``stop_frames``
+   towards going, legal in the program   ``go_frames x distance factor x crowd factor``
+   (RED -> GREEN, RED_YELLOW -> GREEN),
+   or a first GREEN
+   towards going, not in the program     ``illegal_frames x distance factor x crowd factor``
+   (RED -> YELLOW where it never happens)
+   ====================================  ==================================================
+
+   with ``distance factor = 1 + max(0, d - near_m) / distance_scale_m`` for the governing head
+   at ``d`` [m] (unknown: ``near_m``) and ``crowd factor = 1 + crowd_weight x n``, ``n`` the
+   other heads' crosses within half the taken head's radius (see ``EgoLaneSelector._match``). So
+   a GREEN needs confirmation at every distance, more the farther and the more crowded the head,
+   less the more confident the reads.
+   An illegal change (YELLOW after RED where the program never does it) holds the previous
+   state until the evidence is overwhelming.
+3. **The program:** the legal changes are the governing signal group's ``transitions`` from the
+   HD map (:class:`~tlsim.hdmap.model.SignalGroup`). Where the map has none, the national default
+   :data:`DEFAULT_TRANSITIONS` applies (:data:`DEFAULT_TRANSITION_SET`: the Vienna Convention's
+   sequence as Germany, the UK and most of Europe run it, with and without RED_YELLOW, which also
+   holds every US/Canada program). A change of governing group (the next junction) starts afresh.
+
+Why: a wrong GREEN is the misread that makes a stopping car go (a 0.5 s GREEN blip on a red arrow
+3 m before the line made a car run a red; three GREEN blips at 80-40 m made one accelerate), and
+a YELLOW after RED made a car standing at the line decide it could not stop. A late true GREEN
+costs under a second of waiting. The defaults are picked from the false-go / green-start-delay
+curve in the README.
+
+Confidence is an exponential average of the ``p`` of frames that agree with the output, and age
+is the time since a frame last agreed with it.
 """
 
 from __future__ import annotations
@@ -34,20 +56,44 @@ from typing import Optional
 
 from tlsim.signals import SignalState
 
-_COLOURS = (SignalState.RED, SignalState.YELLOW, SignalState.RED_YELLOW, SignalState.GREEN)
+S = SignalState
+_COLOURS = (S.RED, S.YELLOW, S.RED_YELLOW, S.GREEN)
+#: How much a state restricts: a change to an equal or higher rank is towards stopping.
+_RANK = {S.GREEN: 0, S.YELLOW: 1, S.RED: 2, S.RED_YELLOW: 2}
+
+#: Name of the transition set used where the map has no program.
+DEFAULT_TRANSITION_SET = "vienna-convention (RED -> [RED_YELLOW ->] GREEN -> YELLOW -> RED)"
+#: Legal changes where the map has no program (see the module docstring).
+DEFAULT_TRANSITIONS = frozenset(
+    {(S.RED, S.GREEN), (S.RED, S.RED_YELLOW), (S.RED_YELLOW, S.GREEN), (S.GREEN, S.YELLOW), (S.YELLOW, S.RED)}
+)
 
 
 @dataclass(frozen=True)
 class ArbiterConfig:
-    """Timing of the arbitration rules [s] and the hysteresis length [frames] (rules 1-4 above)."""
+    """Settings of the arbitration rules (see the module docstring).
+
+    Attributes:
+        hold_timeout_s: a colour is held this long without an agreeing frame [s].
+        max_gap_s: a candidate survives frames without it for this long [s].
+        stop_frames: evidence for a legal change towards stopping [confident frames].
+        go_frames: evidence for a legal change into GREEN, near and alone [confident frames].
+        illegal_frames: evidence for a change the program never makes [confident frames].
+        near_m: the distance within which the need does not grow [m].
+        distance_scale_m: beyond ``near_m``, the need grows by its base every this many metres [m].
+        crowd_weight: the need grows by this fraction of its base per crowding head.
+        confidence_alpha: weight of the newest frame in the confidence average.
+    """
 
     hold_timeout_s: float = 2.0
-    yellow_after_red_s: float = 1.5
-    confirm_frames: int = 2
+    max_gap_s: float = 0.5
+    stop_frames: float = 1.5
+    go_frames: float = 8.0
+    illegal_frames: float = 90.0
+    near_m: float = 30.0
+    distance_scale_m: float = 40.0
+    crowd_weight: float = 0.5
     confidence_alpha: float = 0.5
-    green_confirm_s: float = 0.8
-    green_max_gap_s: float = 0.5
-    green_confirm_range_m: float = 30.0
 
 
 class TemporalArbiter:
@@ -55,25 +101,42 @@ class TemporalArbiter:
 
     def __init__(self, config: ArbiterConfig = ArbiterConfig()) -> None:
         self.config = config
-        #: When a list, every update's inputs are appended to it: ``[t_s, raw, score, distance, crowd]``
-        #: (for :mod:`tlsim.selector.replay`).
+        #: When a list, every update's inputs are appended to it: ``[t_s, raw, score, distance,
+        #: crowd, group]`` (for :mod:`tlsim.selector.replay`).
         self.trace: Optional[list] = None
         self.reset()
 
     def reset(self) -> None:
-        self.state = SignalState.UNKNOWN
+        self.state = S.UNKNOWN
         self.confidence = 0.0
         self._last_agree_t: Optional[float] = None
-        self._last_red_t: Optional[float] = None
-        self._candidate: Optional[SignalState] = None
-        self._candidate_n = 0
-        self._candidate_t0 = 0.0
-        self._candidate_last_t = 0.0
         self._last_colour: Optional[SignalState] = None
+        self._group: Optional[str] = None
+        self._drop_candidate()
+
+    def _drop_candidate(self) -> None:
+        self._candidate: Optional[SignalState] = None
+        self._evidence = 0.0
+        self._candidate_last_t = 0.0
 
     def age_s(self, t_s: float) -> float:
         """Seconds since a frame last agreed with the output (inf if never)."""
         return float("inf") if self._last_agree_t is None else t_s - self._last_agree_t
+
+    def need(self, target: SignalState, head_distance_m: Optional[float], crowd: int, transitions) -> float:
+        """Evidence [confident frames] a change from the last colour to ``target`` needs (rule 2)."""
+        cfg = self.config
+        prev = self._last_colour
+        if prev is None and target in (S.RED, S.RED_YELLOW):
+            return 0.0
+        if prev == target:  # the same colour again after a gap that timed out (a truck hid the head)
+            return cfg.stop_frames
+        if target != S.GREEN and (prev is None or _RANK[target] >= _RANK[prev]):
+            return cfg.stop_frames
+        legal = prev is None or (prev, target) in (transitions or DEFAULT_TRANSITIONS)
+        d = cfg.near_m if head_distance_m is None else head_distance_m
+        factor = (1.0 + max(0.0, d - cfg.near_m) / cfg.distance_scale_m) * (1.0 + cfg.crowd_weight * crowd)
+        return (cfg.go_frames if legal else cfg.illegal_frames) * factor
 
     def update(
         self,
@@ -82,13 +145,21 @@ class TemporalArbiter:
         t_s: float,
         head_distance_m: Optional[float] = None,
         crowd: int = 0,
+        transitions: Optional[frozenset] = None,
+        group: Optional[str] = None,
     ) -> SignalState:
-        """Feed one frame (``raw=None`` for no selection); returns the arbitrated state.
+        """Feed one frame; returns the arbitrated state.
 
-        ``head_distance_m`` is the distance to the nearest governing head [m] (None = unknown,
-        e.g. it is out of view close to the line): rule 4 applies within
-        ``green_confirm_range_m`` of it. ``crowd`` is the number of other heads' crosses inside
-        the selected head's circle.
+        Args:
+            raw: this frame's selected state (``None``: nothing selected).
+            score: its calibrated confidence in [0, 1].
+            t_s: the frame's capture time [s].
+            head_distance_m: depth of the nearest governing head [m] (``None``: unknown, e.g. out
+                of view close to the line).
+            crowd: other heads' crosses within half the taken head's radius.
+            transitions: the governing group's legal ``(from, to)`` changes (``None`` or empty:
+                :data:`DEFAULT_TRANSITIONS`).
+            group: the governing group's id; a change starts afresh.
         """
         if self.trace is not None:
             self.trace.append(
@@ -98,47 +169,34 @@ class TemporalArbiter:
                     round(float(score), 4),
                     None if head_distance_m is None else round(float(head_distance_m), 2),
                     crowd,
+                    group,
                 ]
             )
         cfg = self.config
-        if raw == SignalState.RED or raw == SignalState.RED_YELLOW:
-            self._last_red_t = t_s
-        if (
-            raw == SignalState.YELLOW
-            and self._last_red_t is not None
-            and t_s - self._last_red_t < cfg.yellow_after_red_s
-        ):
-            raw = SignalState.RED
+        if group != self._group:
+            self.reset()
+            self._group = group
         if raw not in _COLOURS:
-            if self._candidate != SignalState.GREEN:
-                self._candidate, self._candidate_n = None, 0
+            if self._candidate is not None and t_s - self._candidate_last_t > cfg.max_gap_s:
+                self._drop_candidate()
             if self.state in _COLOURS and self.age_s(t_s) > cfg.hold_timeout_s:
-                self.state, self.confidence = SignalState.UNKNOWN, 0.0
+                self.state, self.confidence = S.UNKNOWN, 0.0
             elif self.state in _COLOURS:
                 self.confidence *= 0.9
             return self.state
         if raw == self.state:
-            self._candidate, self._candidate_n = None, 0
+            self._drop_candidate()
             self._agree(score, t_s)
             return self.state
-        if raw == self._candidate and not (
-            raw == SignalState.GREEN and t_s - self._candidate_last_t > cfg.green_max_gap_s
-        ):
-            self._candidate_n += 1
-        else:
-            self._candidate, self._candidate_n, self._candidate_t0 = raw, 1, t_s
+        if raw != self._candidate or t_s - self._candidate_last_t > cfg.max_gap_s:
+            self._drop_candidate()
+            self._candidate = raw
+        self._evidence += float(score)
         self._candidate_last_t = t_s
-        near = head_distance_m is None or head_distance_m <= cfg.green_confirm_range_m
-        if raw == SignalState.GREEN and self._last_colour != SignalState.GREEN and near:
-            confirmed = (
-                self._candidate_n >= cfg.confirm_frames and t_s - self._candidate_t0 >= cfg.green_confirm_s - 1e-9
-            )
-        else:
-            confirmed = self.state == SignalState.UNKNOWN or self._candidate_n >= cfg.confirm_frames
-        if confirmed:
+        if self._evidence >= self.need(raw, head_distance_m, crowd, transitions) - 1e-9:
             self.state = self._last_colour = raw
             self.confidence = 0.0
-            self._candidate, self._candidate_n = None, 0
+            self._drop_candidate()
             self._agree(score, t_s)
         return self.state
 

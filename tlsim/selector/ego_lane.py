@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from typing import Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -107,14 +107,21 @@ class EgoLaneSelector:
         camera: the shared camera model.
         localization_sigma: stds (long [m], lat [m], yaw [rad], pitch [rad]) of the pose estimate.
         config: thresholds and arbitration.
+        programs: each signal group's legal state changes (``SignalGroup.transitions``) by group
+            id, for the arbiter; a group missing here gets the national default.
     """
 
     def __init__(
-        self, camera: Camera, localization_sigma: Sequence[float], config: SelectorConfig = SelectorConfig()
+        self,
+        camera: Camera,
+        localization_sigma: Sequence[float],
+        config: SelectorConfig = SelectorConfig(),
+        programs: Optional[Mapping[str, frozenset]] = None,
     ) -> None:
         self.camera = camera
         self.sigma = np.asarray(localization_sigma, dtype=float)
         self.config = config
+        self.programs = dict(programs or {})
         self.arbiter = TemporalArbiter(config.arbiter)
 
     def reset(self) -> None:
@@ -165,7 +172,10 @@ class EgoLaneSelector:
         raw = chosen.state if chosen is not None else None
         # Depth of the nearest governing head in front; None when none is (close to the line).
         distance = min((p.depth_m for p in projections), default=None)
-        state = self.arbiter.update(raw, chosen.score if chosen is not None else 0.0, t_s, distance, crowd)
+        group = heads[0].group_id if heads else None
+        state = self.arbiter.update(
+            raw, chosen.score if chosen is not None else 0.0, t_s, distance, crowd, self.programs.get(group), group
+        )
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
 
     def _faces(self, head: SignalHead, cam_world: np.ndarray) -> bool:
@@ -184,7 +194,9 @@ class EgoLaneSelector:
     ) -> tuple[Optional[Detection], int]:
         """The detection taken for the governing heads (or ``None``), and its crowding.
 
-        The crowding is the number of other heads' crosses inside the taken head's circle.
+        The crowding is the number of other heads' crosses within half the taken head's radius
+        (where a detection could as well be theirs; near the line the circle is wide but the
+        heads are far apart in the image).
 
         Detections are assigned jointly to every projected head, governing or not, one detection
         per head, minimising the sum of squared distances relative to each circle's radius, and
@@ -221,5 +233,5 @@ class EgoLaneSelector:
                 continue
             if rel[i, j] < best:
                 chosen, best = detections[i], float(rel[i, j])
-                crowding = int((spacing[len(governing) :] <= radius[j]).sum())
+                crowding = int((spacing[len(governing) :] < 0.5 * radius[j]).sum())
         return chosen, crowding

@@ -1,0 +1,206 @@
+"""Re-run the arbiter with other settings on recorded readings: the false-go / green-delay trade-off.
+
+``python -m tlsim.bench falsego`` stores, per episode, the arbiter's inputs frame by frame
+(``arbiter_inputs``: time, raw state, confidence, head distance, crowding, group) and the truth
+(``trace``). :func:`replay` feeds those inputs to a :class:`TemporalArbiter` with any
+:class:`ArbiterConfig` and scores its output against the truth with
+:class:`~tlsim.selector.falsego.GoStats`.
+
+This is open loop: the ego's trajectory, and so the readings, are those of the recorded run. A
+setting that would have made the car move differently would also have seen other frames. The
+curve ranks settings; the closed-loop sweep with the chosen default is the evidence.
+
+``python -m tlsim.selector.replay EPISODES_DIR... [--json PATH] [--plot PATH]`` prints the curve
+over a grid of ``go_frames`` and ``distance_scale_m``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+
+from tlsim.fsutil import atomic_write_bytes, atomic_write_text
+from tlsim.selector.arbiter import ArbiterConfig, TemporalArbiter
+from tlsim.selector.falsego import GoStats
+from tlsim.signals import SignalState
+
+#: Frames with the stop line farther than this are not scored (as in the closed loop) [m].
+SCORED_RANGE_M = 120.0
+
+
+def replay(episode: dict, config: ArbiterConfig, programs: dict, calibration=None) -> dict:
+    """GoStats summary of ``config`` on one recorded episode.
+
+    Args:
+        programs: group id -> legal transitions.
+        calibration: a :class:`~tlsim.vitlr.calibration.StateCalibration` applied to the recorded
+            scores (recordings made with raw scores), or ``None`` to use them as recorded.
+    """
+    truth = {row[0]: row for row in episode["trace"]}
+    lines = _line_numbers(episode["trace"])
+    arb = TemporalArbiter(config)
+    stats = GoStats()
+    for row_in in episode["arbiter_inputs"]:
+        t, raw, score, dist, crowd = row_in[:5]
+        # Recordings made before the group was traced: the line's number stands in for it.
+        group = row_in[5] if len(row_in) > 5 else lines.get(t)
+        if calibration is not None and raw in ("RED", "YELLOW", "GREEN"):
+            score = calibration(score, raw.lower())
+        shown = arb.update(None if raw is None else SignalState[raw], score, t, dist, crowd, programs.get(group), group)
+        row = truth.get(t)
+        if row is None or row[1] is None or row[3] is None or row[3] > SCORED_RANGE_M:
+            stats.gap()
+            continue
+        stats.update(t, SignalState[row[1]], shown, row[3], None, group)
+    return stats.summary()
+
+
+def _line_numbers(trace: list) -> dict:
+    """Time -> the number of the stop line ahead (a new one wherever the distance jumps up by > 10 m)."""
+    out, n, prev = {}, 0, None
+    for t, _, _, d in trace:
+        if d is not None and prev is not None and d > prev + 10.0:
+            n += 1
+        if d is not None:
+            prev = d
+        out[t] = f"line{n}"
+    return out
+
+
+def curve(
+    episodes: Sequence[dict], configs: Iterable[tuple[str, ArbiterConfig]], programs_of, calibration=None
+) -> list[dict]:
+    """One point per config: false-go frames and episodes, green-start delay median and p90 [s]."""
+    points = []
+    for name, cfg in configs:
+        frames, eps, delays, missed = 0, 0, [], 0
+        for ep in episodes:
+            s = replay(ep, cfg, programs_of(ep["scene"]), calibration)
+            frames += s["false_go_frames"]
+            eps += bool(s["false_go_frames"])
+            delays += s["green_start_delays_s"]
+            missed += s["green_onsets_missed"]
+        points.append(
+            {
+                "setting": name,
+                "false_go_frames": frames,
+                "false_go_episodes": eps,
+                "green_start_delay_median_s": round(float(np.median(delays)), 3) if delays else None,
+                "green_start_delay_p90_s": round(float(np.percentile(delays, 90)), 3) if delays else None,
+                "green_onsets": len(delays) + missed,
+                "green_onsets_missed": missed,
+            }
+        )
+    return points
+
+
+def grid(base: ArbiterConfig = ArbiterConfig()) -> list[tuple[str, ArbiterConfig]]:
+    """The settings of the README's curve: ``go_frames`` x distance growth."""
+    out = []
+    for scale in (20.0, 40.0, 1e9):
+        for go in (2.0, 4.0, 6.0, 8.0, 10.0, 12.0):
+            label = f"go_frames={go:g} distance_scale_m={'none' if scale >= 1e9 else f'{scale:g}'}"
+            out.append((label, replace(base, go_frames=go, distance_scale_m=scale)))
+    return out
+
+
+def _programs_cache():
+    from tlsim.hdmap import HDMap  # lazy: sumolib reads the net
+    from tlsim.scenes import load_scene  # lazy: with the map
+
+    cache: dict = {}
+
+    def programs_of(scene: str) -> dict:
+        if scene not in cache:
+            m = HDMap.from_scene(load_scene(scene))
+            cache[scene] = {gid: g.transitions for gid, g in m.groups.items() if g.transitions}
+        return cache[scene]
+
+    return programs_of
+
+
+def plot_curve(points: list[dict], path: Path, default: Optional[str] = None) -> None:
+    import matplotlib  # lazy: plotting only here
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # lazy: with matplotlib
+
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
+    series: dict = {}
+    for p in points:
+        if p["green_start_delay_median_s"] is None:
+            continue
+        scale = p["setting"].split("distance_scale_m=")[1]
+        series.setdefault(scale, []).append(p)
+    for scale, pts in series.items():
+        xs = [p["green_start_delay_median_s"] for p in pts]
+        ys = [p["false_go_frames"] for p in pts]
+        ax.plot(xs, ys, "o-", label=f"need grows every {scale} m" if scale != "none" else "need flat with distance")
+        for p, x, y in zip(pts, xs, ys):
+            ax.annotate(
+                p["setting"].split()[0].split("=")[1], (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
+    for p in points:
+        if p["setting"] == default and p["green_start_delay_median_s"] is not None:
+            ax.plot([p["green_start_delay_median_s"]], [p["false_go_frames"]], "k*", ms=14, label="default")
+    ax.set_xlabel("median green-start delay [s]")
+    ax.set_ylabel("false-go frames (all episodes)")
+    ax.set_title("Arbiter settings: false goes against the cost of caution (labels: go_frames)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m tlsim.selector.replay", description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "episodes", nargs="+", help="folders of episode JSON files (bench falsego's OUT/MODEL/episodes)"
+    )
+    parser.add_argument("--json", default=None, metavar="PATH")
+    parser.add_argument("--plot", default=None, metavar="PATH", help="write the curve as a PNG")
+    parser.add_argument(
+        "--calibration", default=None, metavar="JSON", help="calibration.json to apply to recorded raw scores"
+    )
+    args = parser.parse_args(argv)
+    episodes = [json.loads(p.read_text()) for d in args.episodes for p in sorted(Path(d).glob("*.json"))]
+    episodes = [e for e in episodes if "arbiter_inputs" in e]
+    if not episodes:
+        print(
+            f"error: no recorded episodes in {', '.join(args.episodes)}: run python -m tlsim.bench falsego first",
+            file=sys.stderr,
+        )
+        return 2
+    default = ArbiterConfig()
+    configs = grid() + [("default", default)]
+    cal = None
+    if args.calibration:
+        from tlsim.vitlr.calibration import load_calibration  # lazy: only with --calibration
+
+        cal = load_calibration(args.calibration)
+    points = curve(episodes, configs, _programs_cache(), cal)
+    for p in points:
+        print(
+            f"{p['setting']:<40} false-go frames {p['false_go_frames']:>4} in {p['false_go_episodes']:>2} episodes, "
+            f"green-start delay median {p['green_start_delay_median_s']} s, p90 {p['green_start_delay_p90_s']} s"
+        )
+    if args.json:
+        atomic_write_text(args.json, json.dumps({"episodes": len(episodes), "points": points}, indent=1) + "\n")
+    if args.plot:
+        name = next((n for n, c in configs[:-1] if c == default), None)
+        plot_curve(points, Path(args.plot), name)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
