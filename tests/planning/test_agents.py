@@ -38,6 +38,24 @@ def test_stop_line_does_not_creep_over_the_line_when_slow_inside_the_margin(stat
     assert a.act(obs(state, 0.3, 0.0)) <= 0.0  # waiting at the line: stays
 
 
+@pytest.mark.parametrize("v", [0.0, 0.5])
+def test_a_standing_car_shown_yellow_before_the_line_stays_stopped(v):
+    # cross4 seed 105: standing 1.1 m before the line (inside the 1.5 m margin) on red, a YELLOW
+    # misread made the old rule (distance less the margin) decide "cannot stop" and go.
+    a = load_agent("stop_line")
+    a.act(obs(S.RED, 1.1, v))
+    for _ in range(5):
+        assert a.act(obs(S.YELLOW, 1.1, v)) <= 0.0
+
+
+def test_the_yellow_decision_uses_the_distance_to_the_line_itself():
+    # 13 m/s: v t_r + v^2 / (2 b_comf) = 41.2 m. At 42 m it can stop before the line itself.
+    a = load_agent("stop_line")
+    assert a.act(obs(S.YELLOW, 42.0, 13.0)) < 0.0
+    a.reset()
+    assert a.act(obs(S.YELLOW, 40.0, 13.0)) > -1.0  # inside the dilemma zone: goes
+
+
 def test_bad_agents(tmp_path):
     with pytest.raises(TlsimError, match="not found"):
         load_agent("nope")

@@ -6,7 +6,10 @@
   ``v^2 / (2 (d - margin))``, exceeds 1 m/s^2 it is commanded (IDM alone brakes too gently at the
   end). If even ``b_max`` cannot stop the car before the line, it goes (it is committed).
 - YELLOW: the dilemma-zone decision at yellow onset, once per yellow: stop if
-  ``d > v t_r + v^2 / (2 b)`` (it can stop comfortably), otherwise go.
+  ``d > v t_r + v^2 / (2 b)`` (it can stop comfortably before the line itself, ``d`` its
+  distance), otherwise go. A car slower than a crawl (``CRAWL_MPS``) that has not crossed the line
+  always stops: a standing car inside the margin can stop, whatever the rule's reaction term says
+  (a YELLOW misread after red once sent a car standing 1.1 m before the line across on red).
 - UNKNOWN / OFF: conservative: treated as red (stop while ``b_max`` can still stop the car before
   the line); it keeps waiting at the line until a colour is known.
 - GREEN: go.
@@ -21,6 +24,9 @@ from tlsim.ego.idm import can_stop
 from tlsim.planning.idm import HighwayEnvIdm
 from tlsim.planning.interface import Observation
 from tlsim.signals import SignalState
+
+#: Slower than this [m/s] a car before the line can always stop (it needs under 0.1 m at b_comf).
+CRAWL_MPS = 1.0
 
 
 @dataclass(frozen=True)
@@ -71,7 +77,9 @@ class StopLinePlanner:
             stop = can_still_stop
         elif state == SignalState.YELLOW:
             if self._yellow_decision is None:
-                self._yellow_decision = can_stop(d, v, p.t_reaction_s, p.b_comf_mps2)
+                self._yellow_decision = can_stop(obs.stop_distance_m, v, p.t_reaction_s, p.b_comf_mps2) or (
+                    v < CRAWL_MPS and obs.stop_distance_m > -0.5
+                )
             stop = self._yellow_decision
         if stop and obs.stop_distance_m > -0.5:
             acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
