@@ -15,7 +15,11 @@ class Detection:
     Attributes:
         box: ``(u0, v0, u1, v1)`` [px] in the camera frame.
         state: recognised state.
-        score: confidence in [0, 1].
+        score: confidence in [0, 1]. For ViTLR with a ``calibration.json`` in its model folder,
+            the calibrated probability that this is a real light in this state (fitted on the val
+            split by ``python -m tlsim.vitlr.calibrate``); without the file, the raw sigmoid of
+            the state logit, which ranks detections but is no probability. Other recognizers
+            document their own (ground-truth boxes: 1).
     """
 
     box: tuple[float, float, float, float]

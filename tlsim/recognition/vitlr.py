@@ -4,12 +4,22 @@ Each :meth:`VitlrRecognizer.infer` call is one new camera frame: the backbone ru
 the ring buffer of the last n frames' features feeds the temporal head
 (:class:`tlsim.deploy.runtime.StreamingVitlr`), and the shared post-processing turns the
 query outputs into :class:`~tlsim.recognition.base.Detection` objects in frame pixels.
+
+Scores: when the model folder holds a ``calibration.json`` (``python -m tlsim.vitlr.calibrate``),
+every detection's score is its calibrated probability of being a real light in that state
+(:mod:`tlsim.vitlr.calibration`), on every backend; without the file it is the raw sigmoid of
+the state logit. The score threshold always applies to the raw score, so calibration changes
+the score values only, never which detections come out.
+
+``python -m tlsim.recognition.vitlr --model models/vitlr3 --data data/stld --split val --backend onnx``
+fits that file: :mod:`tlsim.vitlr.calibrate` on this recognizer's detections (any backend).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import sys
 from pathlib import Path
 
 from tlsim.deploy import npu
@@ -18,6 +28,9 @@ from tlsim.deploy.quant import read_quant
 from tlsim.deploy.runtime import StreamingVitlr, make_backend
 from tlsim.recognition.base import Detection
 from tlsim.signals import SignalState
+from tlsim.vitlr import calibrate
+from tlsim.vitlr.calibration import model_calibration
+from tlsim.vitlr.data import load_image
 from tlsim.vitlr.model import load_model_dir
 
 #: Detections below this score never reach the selector, whatever the model's best-F1 threshold.
@@ -30,11 +43,16 @@ class VitlrRecognizer:
     Args:
         model_dir: the model folder (``weights.pt``, ``config.json``; ``onnx/`` and ``rknn/`` are
             written or read there).
-        backend: ``torch``, ``onnx`` or ``rknn`` (INT8 in rknn-toolkit2's simulator).
-        score_threshold: detections scoring below it are dropped. Default: the best-F1 threshold
-            measured on the test split (``metrics.json``), else 0.3.
+        backend: ``torch``, ``onnx``, ``rknn`` (INT8 in rknn-toolkit2's simulator) or ``int8``.
+        score_threshold: detections whose *raw* score is below it are dropped. Default: the
+            best-F1 threshold measured on the test split (``metrics.json``), else 0.3.
         threads: CPU threads of torch / onnxruntime (None: their default).
         progress: callable(str) for start-up progress lines.
+        calibrated: apply ``model_dir/calibration.json`` to the scores when the file exists
+            (False: raw scores, as the calibration CLI needs them).
+
+    Raises:
+        CalibrationError: ``calibration.json`` exists but is corrupt or fits other states.
     """
 
     def __init__(
@@ -44,10 +62,13 @@ class VitlrRecognizer:
         score_threshold: float | None = None,
         threads: int | None = None,
         progress=None,
+        calibrated: bool = True,
     ) -> None:
         self.model_dir = Path(model_dir)
         model, self.meta = load_model_dir(self.model_dir)
         self.cfg = model.cfg
+        # read before the backend: a corrupt file fails fast, not after a minute of RKNN build
+        self.calibration = model_calibration(self.model_dir, self.cfg.states) if calibrated else None
         self.name = f"{self.cfg.name}-{backend}"
         self.backend_name = backend
         if score_threshold is None:
@@ -85,9 +106,11 @@ class VitlrRecognizer:
         return self._detections(self.stream.finish(encoded))
 
     def _detections(self, dets) -> list[Detection]:
+        # The stream already applied the threshold to the raw scores; only the values change here.
+        scores = dets.scores if self.calibration is None else self.calibration.apply(dets.scores, dets.states)
         return [
             Detection(tuple(float(v) for v in box), self._states[int(s)], float(score))
-            for box, s, score in zip(dets.boxes, dets.states, dets.scores)
+            for box, s, score in zip(dets.boxes, dets.states, scores)
         ]
 
     def npu_latency_s(self, chip: str = "rv1126") -> float:
@@ -104,3 +127,33 @@ _STATE_OF = {
     "off": SignalState.OFF,
     "unknown": SignalState.UNKNOWN,
 }
+
+
+def calibration_detector(args, model_dir: Path):
+    """:data:`tlsim.vitlr.calibrate.Detector` of this recognizer on ``args.backend``, raw scores:
+    each clip streamed from its start, one frame at a time, as the closed loop feeds it."""
+    rec = VitlrRecognizer(
+        model_dir, args.backend, threads=args.threads, progress=lambda m: print(m, file=sys.stderr), calibrated=False
+    )
+
+    def predict(clip):
+        rec.reset()  # each clip is its own video: no history carries over
+        return [rec.stream.push(load_image(f.path, clip.image_format)) for f in clip.frames]
+
+    return rec.cfg, rec.meta, rec.score_threshold, predict
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tlsim.recognition.vitlr``: ``python -m tlsim.vitlr.calibrate`` on this recognizer."""
+    parser = calibrate.build_parser(
+        prog="python -m tlsim.recognition.vitlr",
+        description="Fit models/<name>/calibration.json on the detections of the ViTLR recognizer "
+        "(any backend, streaming).\n\n" + (calibrate.__doc__ or ""),
+    )
+    args = parser.parse_args(argv)
+    args.prog = parser.prog
+    return calibrate.run(args, calibration_detector)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -21,6 +21,11 @@ and more dark and blinking signals (the rarest near-light states), every clip in
 split, for ``python -m tlsim.vitlr.train --extra-data``. The evaluation splits stay those of
 the main dataset. ``OUT/dataset.json`` records seed, mix and split mode; a resumed run with other
 values is refused.
+
+One split alone (``--only-split val``): the clips the full run would put in that split, with the
+same ids and per-clip seeds (so the same frames and labels), e.g. the 80 val clips of the default
+800 in 3.4 min for ``python -m tlsim.vitlr.calibrate``. Its ``splits.json`` lists only them; a
+later full run into the same folder resumes from them and writes the complete one.
 """
 
 from __future__ import annotations
@@ -231,6 +236,13 @@ def _worker(args):
 
 def write_splits(out: Path, clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
     """70/10/20 train/val/test by clip (seeded), or every clip in train when ``train_only``."""
+    splits = plan_splits(clip_ids, seed, train_only)
+    atomic_write_text(out / "splits.json", json.dumps(splits, indent=0))
+    return splits
+
+
+def plan_splits(clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
+    """The split lists :func:`write_splits` writes for ``clip_ids``, without writing them."""
     rng = np.random.default_rng(seed)
     ids = sorted(clip_ids)
     order = rng.permutation(len(ids))
@@ -241,7 +253,6 @@ def write_splits(out: Path, clip_ids: list[str], seed: int, train_only: bool = F
         "val": sorted(ids[i] for i in order[n_train : n_train + n_val]),
         "test": sorted(ids[i] for i in order[n_train + n_val :]),
     }
-    atomic_write_text(out / "splits.json", json.dumps(splits, indent=0))
     return splits
 
 
@@ -404,14 +415,29 @@ def generate(
     renderer: str = "auto",
     mix: str = "default",
     train_only: bool = False,
+    only_split: str | None = None,
 ) -> dict:
-    """Render (or resume) the dataset; returns the statistics."""
+    """Render (or resume) the dataset; returns the statistics.
+
+    ``only_split`` (train, val or test): render only the clips the full run would put in that
+    split, with the same ids and per-clip seeds (so the same pixels and labels), and write a
+    ``splits.json`` holding only that split. The split is computed as if every one of the
+    ``clips`` indices renders; :func:`render_one` redraws a failing plan up to six times, so a
+    clip that fails for good (the full run's card lists them) would shift it. A later full run
+    into the same folder resumes from these clips and rewrites ``splits.json`` complete.
+    """
     check_mix(mix)
+    if only_split is not None and only_split not in ("train", "val", "test"):
+        raise TlsimError(f"--only-split {only_split!r} is not a split", "pass train, val or test")
     out_path = Path(out)
     (out_path / "clips").mkdir(parents=True, exist_ok=True)
     check_identity(out_path, {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)})
     t0 = time.time()
-    jobs = [(str(out_path), seed, i, frames, renderer, mix) for i in range(clips)]
+    indices = list(range(clips))
+    if only_split is not None:
+        wanted = set(plan_splits([f"c{i:05d}" for i in indices], seed, train_only)[only_split])
+        indices = [i for i in indices if f"c{i:05d}" in wanted]
+    jobs = [(str(out_path), seed, i, frames, renderer, mix) for i in indices]
     results = []
     try:
         from tqdm import tqdm  # lazy: an optional progress bar, wanted only by a dataset run
@@ -421,17 +447,23 @@ def generate(
         ctx = mp.get_context("spawn")  # libsumo and pybullet want fresh processes
         with ctx.Pool(workers, maxtasksperchild=20) as pool:
             it = pool.imap_unordered(_worker, jobs)
-            for r in tqdm(it, total=clips, desc="clips", file=sys.stderr) if tqdm else it:
+            for r in tqdm(it, total=len(jobs), desc="clips", file=sys.stderr) if tqdm else it:
                 results.append(r)
     else:
         for job in tqdm(jobs, desc="clips", file=sys.stderr) if tqdm else jobs:
             results.append(_worker(job))
     failed = sorted(r["clip"] for r in results if r["status"] == "failed")
     done = sorted(r["clip"] for r in results if r["status"] != "failed")
-    splits = write_splits(out_path, done, seed, train_only)
+    if only_split is None:
+        splits = write_splits(out_path, done, seed, train_only)
+    else:
+        # the other splits' clips are not on disk: list none of them, so no reader expects them
+        splits = {s: (done if s == only_split else []) for s in ("train", "val", "test")}
+        atomic_write_text(out_path / "splits.json", json.dumps(splits, indent=0))
     stats = dataset_stats(out_path, splits)
     cmd = f"python -m tlsim.render.dataset --out {out} --clips {clips} --frames-per-clip {frames} --seed {seed}"
     cmd += (f" --mix {mix}" if mix != "default" else "") + (" --train-only" if train_only else "")
+    cmd += f" --only-split {only_split}" if only_split is not None else ""
     write_card(out_path, stats, cmd, time.time() - t0, failed)
     return stats
 
@@ -457,6 +489,13 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="put every clip in the train split (extra training data for train --extra-data)",
     )
+    parser.add_argument(
+        "--only-split",
+        choices=("train", "val", "test"),
+        default=None,
+        help="render only the clips the full run puts in this split (same ids, seeds and pixels); "
+        "splits.json then lists only them",
+    )
     args = parser.parse_args(argv)
     try:
         if args.clips < 1 or args.frames_per_clip < 1:
@@ -470,6 +509,7 @@ def main(argv: list[str] | None = None) -> int:
             args.renderer,
             args.mix,
             args.train_only,
+            args.only_split,
         )
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
