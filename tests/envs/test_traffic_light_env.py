@@ -86,7 +86,9 @@ def test_reward_breakdown_and_episode_end():
         total += reward
         steps += 1
         assert not term
+        assert ("selector" in info) == trunc  # the selector's figures come with the episode's end
     assert info["rewards"]["progress"] > 0 and 55 <= steps <= 65
+    assert info["selector"]["false_go_frames"] == 0 and "green_start_delays_s" in info["selector"]
     over = env.unwrapped.loop.records[-1].speed_mps - env.unwrapped.last_observation.speed_limit_mps
     assert over > 0 and info["rewards"]["speeding"] == pytest.approx(-0.1 * over, rel=0.05)  # 13 m/s + 4 s at 1 m/s^2
     env.close()

@@ -30,7 +30,7 @@ The ego never reverses: a deceleration that would stop it within the step is cut
 | ``acceleration`` | m/s^2 | [-10, 10] | the acceleration applied last step |
 | ``stop_distance`` | m | [-50, 1000] | front bumper to the next signalized stop line on the route, from localization (1000: none ahead; negative for the first 3 m past a line) |
 | ``signal`` (6,) | - | {0, 1} | one-hot perceived ego-lane state: RED, YELLOW, RED_YELLOW, GREEN, OFF, UNKNOWN |
-| ``signal_confidence`` | - | [0, 1] | perception's confidence (0 for UNKNOWN) |
+| ``signal_confidence`` | - | [0, 1] | perception's calibrated confidence (0 for UNKNOWN) |
 | ``signal_age`` | s | [0, 100] | since the state was last confirmed (100: never) |
 | ``leader_gap`` | m | [0, 1000] | bumper gap to the vehicle ahead within 150 m (1000: none) |
 | ``leader_speed`` | m/s | [0, 40] | its speed (0: none) |
@@ -50,7 +50,8 @@ otherwise speed), and for each judge event this step
 ``-red_violation``, ``-amber_violation``, ``-collision``, ``-false_stop``, ``-hard_brake`` and
 ``+stopped_correctly``. The per-term breakdown is ``info["rewards"]`` (highway-env's convention;
 the reward is its sum); the judge's events are ``info["events"]``, its running summary
-``info["judge"]`` (score, counts, route completion), and ``info["true_state"]``/``info["t_s"]``
+``info["judge"]`` (score, counts, route completion), at the episode's end ``info["selector"]``
+(selector accuracy, false-go frames and events, green-start delays), and ``info["true_state"]``/``info["t_s"]``
 the true ego-lane state and simulation time. ``reset`` returns ``info`` with ``seed`` (the
 episode seed used) and ``route`` (SUMO edges).
 
@@ -114,6 +115,10 @@ camera modes' worker processes: call ``env.close()`` to stop them.
   kept across resets. tlsim v0.3: ViTLR defaults to the ``int8`` backend (it was ``rknn``: the same
   INT8 graph, several times faster; ``backend: "rknn"`` keeps the simulator); ``pipeline``: rendering
   and ViTLR run in worker processes (same observations and rewards), which ``env.close()`` stops.
+  tlsim v0.4 (same id, same spaces): camera modes' ``signal_confidence`` is calibrated (a
+  probability: ``models/<name>/calibration.json``); the arbiter knows the signal programs and
+  confirms every change into GREEN (the perceived state differs from v0.3 around misreads);
+  ``info["selector"]`` (at the episode's end) reports false-go frames and green-start delays.
 """
 
 from __future__ import annotations
@@ -319,6 +324,8 @@ class TrafficLightEnv(gym.Env):
             "true_state": None if rec.true_state is None else rec.true_state.name,
             "t_s": rec.t_s,
         }
+        if terminated or truncated:
+            info["selector"] = self.loop.stats.summary()
         return self._observation(self._obs), reward, terminated, truncated, info
 
     @property
