@@ -99,10 +99,10 @@ def test_a_yellow_after_a_long_red_is_rejected():
     assert S.YELLOW in _stream(arb, [S.YELLOW] * 150, 3.0)
 
 
-@pytest.mark.parametrize(("distance_m", "within_s"), [(3.0, 0.7), (25.0, 0.7), (80.0, 1.5)])
+@pytest.mark.parametrize(("distance_m", "within_s"), [(3.0, 0.6), (25.0, 0.6), (80.0, 1.4)])
 def test_a_true_red_to_green_onset_is_accepted_within_the_documented_delay(distance_m, within_s):
     # The need: go_frames (8) x (1 + max(0, d - 30) / 40) confident frames; at p = 0.9 and 15 Hz,
-    # 0.6 s near the line and 1.3 s at 80 m.
+    # 0.53 s near the line and 1.27 s at 80 m.
     arb = TemporalArbiter()
     t = _red_for(arb, 3.0, distance_m)
     out = _stream(arb, [S.GREEN] * 30, t, distance_m)

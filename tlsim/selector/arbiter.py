@@ -30,7 +30,9 @@ detection's score: a probability when the model has a calibration, see
    at ``d`` [m] (unknown: ``near_m``) and ``crowd factor = 1 + crowd_weight x n``, ``n`` the
    other heads' crosses within half the taken head's radius (see ``EgoLaneSelector._match``). So
    a GREEN needs confirmation at every distance, more the farther and the more crowded the head,
-   less the more confident the reads.
+   less the more confident the reads. With the defaults and reads at ``p = 0.95`` (15 Hz), a
+   GREEN alone within 30 m is confirmed 0.53 s after its first read (so a 0.5 s blip is not), at
+   80 m after 1.2 s.
    An illegal change (YELLOW after RED where the program never does it) holds the previous
    state until the evidence is overwhelming.
 3. **The program:** the legal changes are the governing signal group's ``transitions`` from the
@@ -92,7 +94,7 @@ class ArbiterConfig:
     illegal_frames: float = 90.0
     near_m: float = 30.0
     distance_scale_m: float = 40.0
-    crowd_weight: float = 0.5
+    crowd_weight: float = 0.25
     confidence_alpha: float = 0.5
 
 

@@ -101,13 +101,28 @@ def curve(
     return points
 
 
-def grid(base: ArbiterConfig = ArbiterConfig()) -> list[tuple[str, ArbiterConfig]]:
-    """The settings of the README's curve: ``go_frames`` x distance growth."""
+#: The curve's families: what each adds to the one before.
+FAMILIES = {
+    "confirm only": {"distance_scale_m": 1e9, "crowd_weight": 0.0, "illegal_frames": None},
+    "+ program": {"distance_scale_m": 1e9, "crowd_weight": 0.0},
+    "+ program, distance, crowding": {},
+}
+
+
+def grid(base: ArbiterConfig = ArbiterConfig(), go_frames=(1.0, 2.0, 4.0, 6.0, 8.0, 10.0)) -> list:
+    """The settings of the README's curve: ``go_frames`` in each of :data:`FAMILIES`.
+
+    ``confirm only`` is arbitration without the program (an illegal change needs what a legal
+    one does), flat with distance and crowding; ``+ program`` holds illegal changes; the last is
+    the full rule.
+    """
     out = []
-    for scale in (20.0, 40.0, 1e9):
-        for go in (2.0, 4.0, 6.0, 8.0, 10.0, 12.0):
-            label = f"go_frames={go:g} distance_scale_m={'none' if scale >= 1e9 else f'{scale:g}'}"
-            out.append((label, replace(base, go_frames=go, distance_scale_m=scale)))
+    for family, over in FAMILIES.items():
+        for go in go_frames:
+            kw = dict(over)
+            if "illegal_frames" in kw:
+                kw["illegal_frames"] = go
+            out.append((f"{family}: go_frames={go:g}", replace(base, go_frames=go, **kw)))
     return out
 
 
@@ -135,18 +150,15 @@ def plot_curve(points: list[dict], path: Path, default: Optional[str] = None) ->
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
     series: dict = {}
     for p in points:
-        if p["green_start_delay_median_s"] is None:
+        if p["green_start_delay_median_s"] is None or ": go_frames=" not in p["setting"]:
             continue
-        scale = p["setting"].split("distance_scale_m=")[1]
-        series.setdefault(scale, []).append(p)
-    for scale, pts in series.items():
+        series.setdefault(p["setting"].split(": ")[0], []).append(p)
+    for family, pts in series.items():
         xs = [p["green_start_delay_median_s"] for p in pts]
         ys = [p["false_go_frames"] for p in pts]
-        ax.plot(xs, ys, "o-", label=f"need grows every {scale} m" if scale != "none" else "need flat with distance")
+        ax.plot(xs, ys, "o-", label=family)
         for p, x, y in zip(pts, xs, ys):
-            ax.annotate(
-                p["setting"].split()[0].split("=")[1], (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points"
-            )
+            ax.annotate(p["setting"].split("=")[-1], (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
     for p in points:
         if p["setting"] == default and p["green_start_delay_median_s"] is not None:
             ax.plot([p["green_start_delay_median_s"]], [p["false_go_frames"]], "k*", ms=14, label="default")
