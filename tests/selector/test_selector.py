@@ -112,12 +112,14 @@ def test_a_true_red_to_green_onset_is_accepted_within_the_documented_delay(dista
 
 
 def test_less_confident_and_crowded_reads_need_longer():
-    def delay(score=0.9, crowd=0):
+    def delay(score=0.9, crowd=0, distance_m=60.0):
         arb = TemporalArbiter()
-        t = _red_for(arb, 2.0)
-        return _stream(arb, [S.GREEN] * 60, t, score=score, crowd=crowd).index(S.GREEN)
+        t = _red_for(arb, 2.0, distance_m)
+        return _stream(arb, [S.GREEN] * 90, t, distance_m, score=score, crowd=crowd).index(S.GREEN)
 
     assert delay(score=0.5) > delay() and delay(crowd=2) > delay()
+    # Within near_m the neighbouring heads are resolved: crowding does not add to the need.
+    assert delay(crowd=2, distance_m=10.0) == delay(distance_m=10.0)
 
 
 def test_stopping_changes_are_quick_and_gaps_are_held():

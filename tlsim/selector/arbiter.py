@@ -28,7 +28,8 @@ detection's score: a probability when the model has a calibration, see
 
    with ``distance factor = 1 + max(0, d - near_m) / distance_scale_m`` for the governing head
    at ``d`` [m] (unknown: ``near_m``) and ``crowd factor = 1 + crowd_weight x n``, ``n`` the
-   other heads' crosses within half the taken head's radius (see ``EgoLaneSelector._match``). So
+   other heads' crosses within half the taken head's radius (see ``EgoLaneSelector._match``),
+   counted beyond ``near_m`` (nearer, neighbouring heads are resolved in the image). So
    a GREEN needs confirmation at every distance, more the farther and the more crowded the head,
    less the more confident the reads. With the defaults and reads at ``p = 0.95`` (15 Hz), a
    GREEN alone within 30 m is confirmed 0.53 s after its first read (so a 0.5 s blip is not), at
@@ -94,7 +95,7 @@ class ArbiterConfig:
     illegal_frames: float = 90.0
     near_m: float = 30.0
     distance_scale_m: float = 40.0
-    crowd_weight: float = 0.25
+    crowd_weight: float = 0.5
     confidence_alpha: float = 0.5
 
 
@@ -137,7 +138,10 @@ class TemporalArbiter:
             return cfg.stop_frames
         legal = prev is None or (prev, target) in (transitions or DEFAULT_TRANSITIONS)
         d = cfg.near_m if head_distance_m is None else head_distance_m
-        factor = (1.0 + max(0.0, d - cfg.near_m) / cfg.distance_scale_m) * (1.0 + cfg.crowd_weight * crowd)
+        # Within near_m neighbouring heads are resolved (>= 15 px apart, boxes >= 10 px wide): no
+        # false go taken from a neighbour's detection happened nearer than 42 m in the sweep.
+        crowding = crowd if d > cfg.near_m else 0
+        factor = (1.0 + max(0.0, d - cfg.near_m) / cfg.distance_scale_m) * (1.0 + cfg.crowd_weight * crowding)
         return (cfg.go_frames if legal else cfg.illegal_frames) * factor
 
     def update(
