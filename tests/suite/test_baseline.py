@@ -68,3 +68,20 @@ def test_committed_baseline_covers_every_case_and_holds_the_claims():
     assert len(tally) >= 4
     for group, t in tally.items():
         assert all(v3 <= v1 for v3, v1 in zip(t["vitlr3"], t["vitlr1"])), (group, t)
+
+
+def test_committed_baseline_claims_no_false_go_and_no_red_for_vitlr3_stop_line():
+    """Every ViTLR-3 + stop_line case of the committed baseline, in every condition group, ran no
+    red and showed no false-go frame (issue 34: the unscripted seeds included)."""
+    from tlsim.suite.baseline import load_baseline
+    from tlsim.suite.case import GROUPS, load_cases
+    from tlsim.suite.runner import DEFAULT_CASES
+
+    base = load_baseline(DEFAULT_CASES / "baseline.json")
+    v3 = [c.spec for c in load_cases(DEFAULT_CASES) if c.spec.perception == "vitlr3" and c.spec.agent == "stop_line"]
+    assert {s.group for s in v3} >= {"nominal", "occlusion", "lighting", "localization"} and set(GROUPS)
+    assert any(s.name == "falsego_onnx_cross4_seed105" for s in v3)
+    for s in v3:
+        entry = base[s.name]
+        assert entry["red_violations"] == 0, (s.name, entry)
+        assert entry["false_go_frames"] == 0, (s.name, entry)

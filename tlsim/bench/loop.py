@@ -6,7 +6,8 @@ rendered: **pipelined** (render and ViTLR in worker processes, :mod:`tlsim.loop.
 measured on the same machine state. Each run reports the real-time factor, the main process's
 time split (traffic, render, perception, selector, agent, judge: in the pipelined loop
 "perception" and "render" are the main process's waits for the workers), the peak resident
-memory of the main process plus its workers, and whether the two reports agree. ``--profile``
+memory of the main process plus its workers, the episode's false-go frames and median
+green-start delay (:mod:`tlsim.selector.falsego`), and whether the two reports agree. ``--profile``
 adds, per stage, the functions with the most own time (cProfile, sequential loop).
 
 Configurations are named by ``--backends``: ``none``, ``truth``, ``gt-boxes`` (perceptions) and

@@ -96,6 +96,7 @@ def curve(
                 "green_start_delay_p90_s": round(float(np.percentile(delays, 90)), 3) if delays else None,
                 "green_onsets": len(delays) + missed,
                 "green_onsets_missed": missed,
+                "episodes": len(episodes),
             }
         )
     return points
@@ -141,7 +142,8 @@ def _programs_cache():
     return programs_of
 
 
-def plot_curve(points: list[dict], path: Path, default: Optional[str] = None) -> None:
+def plot_curve(points: list[dict], path: Path, default: Optional[str] = None, marks: Sequence = ()) -> None:
+    """The curve as a PNG; ``marks``: extra ``(label, median delay [s], false-go frames)`` points."""
     import matplotlib  # lazy: plotting only here
 
     matplotlib.use("Agg")
@@ -162,9 +164,15 @@ def plot_curve(points: list[dict], path: Path, default: Optional[str] = None) ->
     for p in points:
         if p["setting"] == default and p["green_start_delay_median_s"] is not None:
             ax.plot([p["green_start_delay_median_s"]], [p["false_go_frames"]], "k*", ms=14, label="default")
+    for label, x, y in marks:
+        ax.plot([x], [y], "rs", ms=8, label=label)
+    ax.set_yscale("symlog", linthresh=10)
     ax.set_xlabel("median green-start delay [s]")
-    ax.set_ylabel("false-go frames (all episodes)")
-    ax.set_title("Arbiter settings: false goes against the cost of caution (labels: go_frames)")
+    ax.set_ylabel("false-go frames, all episodes (symlog)")
+    ax.set_title(
+        f"Arbiter settings replayed on {len(points) and points[0].get('episodes', '')} recorded episodes (labels: go_frames)",
+        fontsize=9,
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -181,6 +189,13 @@ def main(argv: Optional[list[str]] = None) -> int:
     )
     parser.add_argument("--json", default=None, metavar="PATH")
     parser.add_argument("--plot", default=None, metavar="PATH", help="write the curve as a PNG")
+    parser.add_argument(
+        "--mark",
+        action="append",
+        default=[],
+        metavar="LABEL=DELAY,FRAMES",
+        help="an extra point on the plot, e.g. a closed-loop measurement",
+    )
     parser.add_argument(
         "--calibration", default=None, metavar="JSON", help="calibration.json to apply to recorded raw scores"
     )
@@ -210,7 +225,12 @@ def main(argv: Optional[list[str]] = None) -> int:
         atomic_write_text(args.json, json.dumps({"episodes": len(episodes), "points": points}, indent=1) + "\n")
     if args.plot:
         name = next((n for n, c in configs[:-1] if c == default), None)
-        plot_curve(points, Path(args.plot), name)
+        marks = []
+        for m in args.mark:
+            label, _, xy = m.rpartition("=")
+            x, y = xy.split(",")
+            marks.append((label, float(x), float(y)))
+        plot_curve(points, Path(args.plot), name, marks)
     return 0
 
 

@@ -1,0 +1,11 @@
+name: falsego_onnx_tjunction_seed102
+description: 'Unscripted: python -m tlsim.run --scene tjunction --seed 102 --duration 45 --backend onnx, as a new user runs it. Before program-aware arbitration (the run in issue 34): 0 red violations, 18 false-go frames by the per-frame count, selector accuracy 0.837.'
+scene: tjunction
+seed: 102
+agent: stop_line
+perception: vitlr3
+backend: onnx
+group: nominal
+tags: [vitlr, falsego, unscripted]
+duration_s: 45
+expect: {red_violations: 0, false_go_frames: 0}
