@@ -21,14 +21,13 @@ from tlsim.deploy.int8 import Int8Backend, qdq_model
 from tlsim.deploy.int8_params import (
     PARAMS_VERSION,
     Int8ParamsError,
-    file_sha256,
     fold_residual_kernel,
     map_half,
     params_path,
     read_params,
     weight_qparams,
 )
-from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.onnx_export import ensure_onnx, export_source, graph_digest
 from tlsim.deploy.runtime import OnnxBackend, make_backend
 from tlsim.vitlr.config import VitlrConfig
 from tlsim.vitlr.model import build_model, load_model_dir, save_model_dir
@@ -151,14 +150,21 @@ def test_missing_and_stale_params_name_the_command(tmp_path):
     onnx_dir = ensure_onnx(model, folder)
     good = {
         "version": PARAMS_VERSION,
-        "onnx_sha256": {h: file_sha256(onnx_dir / f"{h}.onnx") for h in ("backbone", "head")},
+        "onnx_source": export_source(folder),
+        "onnx_graph_sha256": {h: graph_digest(onnx_dir / f"{h}.onnx") for h in ("backbone", "head")},
         "quant": {"algorithm": "normal", "method": "channel"},
     }
     path = params_path(folder)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({**good, "onnx_sha256": {"backbone": "0" * 64, "head": "0" * 64}}))
-    with pytest.raises(Int8ParamsError, match=r"stale: it was extracted from another backbone\.onnx.*--int8"):
+    path.write_text(json.dumps({**good, "onnx_graph_sha256": {"backbone": "0" * 64, "head": "0" * 64}}))
+    with pytest.raises(Int8ParamsError, match=r"stale: it was extracted from another backbone\.onnx graph.*--int8"):
         make_backend("int8", model, folder)
+    path.write_text(json.dumps({**good, "onnx_source": {**good["onnx_source"], "weights_sha256": "0" * 64}}))
+    with pytest.raises(Int8ParamsError, match="stale: it was extracted from other weights"):
+        read_params(folder, onnx_dir)
+    path.write_text(json.dumps({k: v for k, v in good.items() if k != "onnx_source"}))
+    with pytest.raises(Int8ParamsError, match="unreadable.*onnx_source"):
+        read_params(folder, onnx_dir)
     path.write_text(json.dumps({**good, "quant": {"head_fp16": "outputs"}}))
     with pytest.raises(Int8ParamsError, match="stale: it was extracted for quantization"):
         read_params(folder, onnx_dir)
@@ -169,6 +175,33 @@ def test_missing_and_stale_params_name_the_command(tmp_path):
     with pytest.raises(Int8ParamsError, match="unreadable"):
         read_params(folder, onnx_dir)
     assert "\n" not in str(Int8ParamsError("a\nb", "c"))
+
+
+def test_graph_digest_ignores_float_bits_but_not_structure(tmp_path):
+    """Exports on two CPUs differ in the folded weights' last bits; the params stay valid on both."""
+    model, folder = _micro_model_dir(tmp_path)
+    path = ensure_onnx(model, folder) / "head.onnx"
+    digest = graph_digest(path)
+    proto = onnx.load(str(path))
+    init = next(i for i in proto.graph.initializer if i.data_type == onnx.TensorProto.FLOAT and i.dims)
+    values = onnx.numpy_helper.to_array(init)
+    init.CopyFrom(onnx.numpy_helper.from_array(np.nextafter(values, np.float32(np.inf)), init.name))
+    onnx.save(proto, str(tmp_path / "ulp.onnx"))
+    assert (tmp_path / "ulp.onnx").read_bytes() != path.read_bytes()
+    assert graph_digest(tmp_path / "ulp.onnx") == digest
+    proto.graph.node[0].name += "_renamed"
+    onnx.save(proto, str(tmp_path / "renamed.onnx"))
+    assert graph_digest(tmp_path / "renamed.onnx") != digest
+    init.dims[0] += 1
+    onnx.save(proto, str(tmp_path / "reshaped.onnx"))
+    assert graph_digest(tmp_path / "reshaped.onnx") not in (digest, graph_digest(tmp_path / "renamed.onnx"))
+
+
+def test_committed_params_hold_for_this_machines_export():
+    """The committed files name the weights and graphs of the exports made here, whatever the CPU."""
+    for name in ("vitlr1", "vitlr3", "vitlr5"):
+        model, _ = load_model_dir(MODELS / name)
+        read_params(MODELS / name, ensure_onnx(model, MODELS / name))
 
 
 def test_rknn_names_map_onto_the_onnx_graph(vitlr3):

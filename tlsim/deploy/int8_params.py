@@ -34,14 +34,16 @@ follows it has the constant folded into its bias: the emulation folds the same w
 kernel and bias are quantized as on the NPU. Each half's ``mapping`` record counts the cfg tensors, the matched ones, the fused
 (unquantized) ones and lists any unmatched name.
 
-The JSON records the SHA-256 of the ONNX files and the quantization settings it was made from;
-:func:`read_params` refuses a file made from other ones (:class:`Int8ParamsError`).
+The JSON records what the ONNX files were made from (the SHA-256 of ``weights.pt`` and the
+exporter's version), each half's graph digest and the quantization settings; :func:`read_params`
+refuses a file made from other ones (:class:`Int8ParamsError`). It does not compare the ONNX
+files' bytes: those differ between CPUs (:func:`~tlsim.deploy.onnx_export.graph_digest`), and a
+clone on another machine would find its own export "stale".
 """
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
 import pickle
@@ -52,7 +54,7 @@ import numpy as np
 import onnx
 from onnx import numpy_helper
 
-from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.onnx_export import ensure_onnx, export_source, graph_digest
 from tlsim.deploy.quant import DEFAULT_QUANT, fp16_spans, read_quant
 from tlsim.deploy.rknn_build import CALIB_DIR, TARGET, _quiet, calibration_tensors
 from tlsim.errors import TlsimError
@@ -60,7 +62,8 @@ from tlsim.fsutil import atomic_write_text
 
 PARAMS_FILE = "int8_params.json"
 #: Bumped when the extraction or the meaning of the JSON changes (older files are then stale).
-PARAMS_VERSION = 1
+#: 2: the ONNX files are identified by their source and graph digest, not their bytes.
+PARAMS_VERSION = 2
 HALVES = ("backbone", "head")
 
 
@@ -70,10 +73,6 @@ class Int8ParamsError(TlsimError):
 
 def extract_command(model_dir: str | os.PathLike) -> str:
     return f"python -m tlsim.deploy.export --model {model_dir} --int8"
-
-
-def file_sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def quant_settings(quant: dict) -> dict:
@@ -315,7 +314,8 @@ def extract_params(model, model_dir: str | os.PathLike, progress=print, command:
         "target": TARGET,
         "toolkit": _toolkit_version(),
         "quant": quant,
-        "onnx_sha256": {h: file_sha256(onnx_dir / f"{h}.onnx") for h in HALVES},
+        "onnx_source": export_source(model_dir),
+        "onnx_graph_sha256": {h: graph_digest(onnx_dir / f"{h}.onnx") for h in HALVES},
         "calibration": f"{CALIB_DIR.name} ({len(Path(datasets['backbone']).read_text().split())} frames)",
         "command": command or extract_command(model_dir),
     }
@@ -345,14 +345,20 @@ def read_params(model_dir: str | os.PathLike, onnx_dir: Path, quant: dict | None
         raise Int8ParamsError(f"{path} is missing: the int8 backend needs rknn's quantization parameters", fix)
     try:
         params = json.loads(path.read_text(encoding="utf-8"))
-        recorded = params["onnx_sha256"]
-    except (OSError, ValueError, KeyError, TypeError) as err:
+        version = params.get("version")
+    except (OSError, ValueError, AttributeError) as err:
         raise Int8ParamsError(f"{path} is unreadable ({err})", fix) from None
-    if params.get("version") != PARAMS_VERSION:
-        raise Int8ParamsError(f"{path} has version {params.get('version')}, not {PARAMS_VERSION}", fix)
+    if version != PARAMS_VERSION:
+        raise Int8ParamsError(f"{path} has version {version}, not {PARAMS_VERSION}", fix)
+    try:
+        source, graphs = dict(params["onnx_source"]), dict(params["onnx_graph_sha256"])
+    except (KeyError, TypeError, ValueError) as err:
+        raise Int8ParamsError(f"{path} is unreadable (no {err})", fix) from None
+    if source != export_source(model_dir):
+        raise Int8ParamsError(f"{path} is stale: it was extracted from other weights or another ONNX exporter", fix)
     for half in HALVES:
-        if recorded.get(half) != file_sha256(Path(onnx_dir) / f"{half}.onnx"):
-            raise Int8ParamsError(f"{path} is stale: it was extracted from another {half}.onnx", fix)
+        if graphs.get(half) != graph_digest(Path(onnx_dir) / f"{half}.onnx"):
+            raise Int8ParamsError(f"{path} is stale: it was extracted from another {half}.onnx graph", fix)
     want = quant_settings(quant if quant is not None else read_quant(model_dir))
     if quant_settings(params.get("quant", {})) != want:
         raise Int8ParamsError(

@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import secrets
 import warnings
 from pathlib import Path
 
@@ -80,7 +81,17 @@ EXPORT_VERSION = 2
 
 def _export(module: nn.Module, args: tuple, path: Path, input_names, output_names) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
+    # A temp name of this process's own: two test workers may export the same model at once, and
+    # with one shared name each would write into the other's half-written file.
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        _export_to(module, args, tmp, input_names, output_names)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _export_to(module: nn.Module, args: tuple, tmp: Path, input_names, output_names) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the TorchScript exporter is deprecated upstream; it is the static one
         torch.onnx.export(
@@ -93,7 +104,6 @@ def _export(module: nn.Module, args: tuple, path: Path, input_names, output_name
             input_names=list(input_names),
             output_names=list(output_names),
         )
-    os.replace(tmp, path)
 
 
 def export_onnx(model: Vitlr, folder: str | os.PathLike, full: bool = False) -> dict[str, Path]:
@@ -164,6 +174,45 @@ def onnx_dir(model_dir: str | os.PathLike) -> Path:
     return Path(model_dir) / "onnx"
 
 
+def export_source(model_dir: str | os.PathLike) -> dict:
+    """What an export is made from: ``{"weights_sha256", "export_version"}`` (see :func:`ensure_onnx`)."""
+    weights = Path(model_dir) / WEIGHTS_FILE
+    digest = hashlib.sha256(weights.read_bytes()).hexdigest() if weights.is_file() else ""
+    return {"weights_sha256": digest, "export_version": EXPORT_VERSION}
+
+
+def graph_digest(path: str | os.PathLike) -> str:
+    """SHA-256 of an ONNX file's graph without its float values: the same on every machine.
+
+    The exported bytes are not: constant folding (BatchNorm into Conv, for one) runs on the host's
+    math kernels, and the folded weights differ in their last bits between CPUs (an AVX-512 and an
+    AVX2 export of ViTLR-3 differ). The digest covers each node's op, name, inputs, outputs and
+    attributes (a tensor attribute by its type and shape), the initializers' names, types and
+    shapes, and the graph's inputs and outputs: what decides which tensor a quantization
+    parameter belongs to. The values are vouched for by :func:`export_source` instead.
+    """
+    graph = onnx.load(str(path)).graph
+    h = hashlib.sha256()
+
+    def put(*parts) -> None:
+        h.update(json.dumps(parts).encode())
+
+    for node in graph.node:
+        attrs = []
+        for a in node.attribute:
+            if a.type == onnx.AttributeProto.TENSOR:
+                attrs.append((a.name, "tensor", a.t.data_type, list(a.t.dims)))
+            else:
+                attrs.append((a.name, str(onnx.helper.get_attribute_value(a))))
+        put("node", node.op_type, node.name, list(node.input), list(node.output), attrs)
+    for init in graph.initializer:
+        put("init", init.name, init.data_type, list(init.dims))
+    for kind, values in (("input", graph.input), ("output", graph.output)):
+        for v in values:
+            put(kind, v.name, str(v.type))
+    return h.hexdigest()
+
+
 def ensure_onnx(model, model_dir: str | os.PathLike) -> Path:
     """``models/<name>/onnx/{backbone,head}.onnx``, exported now if missing or made from other weights.
 
@@ -172,10 +221,8 @@ def ensure_onnx(model, model_dir: str | os.PathLike) -> Path:
     :data:`EXPORT_VERSION` (the graph can change with the same weights).
     """
     folder = onnx_dir(model_dir)
-    weights = Path(model_dir) / WEIGHTS_FILE
-    digest = hashlib.sha256(weights.read_bytes()).hexdigest() if weights.is_file() else ""
     source = folder / "source.json"
-    want = {"weights_sha256": digest, "export_version": EXPORT_VERSION}
+    want = export_source(model_dir)
     try:
         recorded = json.loads(source.read_text(encoding="utf-8"))
     except (OSError, ValueError):
