@@ -126,8 +126,7 @@ class PybulletScene:
         self._body_key: dict[int, tuple] = {}
         self._shapes: dict[tuple, int] = {}
         self._warm = False
-        offset = TINY_RENDERER_OFFSET_PX if self.renderer_name == "tiny" else (0.0, 0.0)
-        self._projection = camera.projection_matrix(near_m, far_m, offset_px=offset)
+        self._projections: dict = {}
 
     def _load_egl(self) -> int:
         p = _pb()
@@ -276,10 +275,18 @@ class PybulletScene:
         return len(wanted)
 
     # ------------------------------------------------------------------ capture
-    def capture(self, pose: Pose) -> Capture:
-        """Render the camera view at vehicle ``pose``."""
+    def projection(self, camera: Camera) -> list[float]:
+        """OpenGL projection matrix of ``camera`` (cached per intrinsics)."""
+        key = camera.intrinsics
+        if key not in self._projections:
+            offset = TINY_RENDERER_OFFSET_PX if self.renderer_name == "tiny" else (0.0, 0.0)
+            self._projections[key] = camera.projection_matrix(self.near_m, self.far_m, offset_px=offset)
+        return self._projections[key]
+
+    def capture(self, pose: Pose, camera: Optional[Camera] = None) -> Capture:
+        """Render the view of ``camera`` (default: the scene's camera) at vehicle ``pose``."""
         p = _pb()
-        cam = self.camera
+        cam = camera if camera is not None else self.camera
         w, h = cam.intrinsics.width_px, cam.intrinsics.height_px
         renderer = p.ER_BULLET_HARDWARE_OPENGL if self.renderer_name == "egl" else p.ER_TINY_RENDERER
         if not self._warm:  # the EGL plugin prints its GL strings and sizes its shadow map on the first render
@@ -290,7 +297,7 @@ class PybulletScene:
             w,
             h,
             viewMatrix=cam.view_matrix(pose),
-            projectionMatrix=self._projection,
+            projectionMatrix=self.projection(cam),
             renderer=renderer,
             flags=p.ER_NO_SEGMENTATION_MASK,
             shadow=0,

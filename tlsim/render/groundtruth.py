@@ -34,7 +34,7 @@ OCCLUDED_BELOW = 0.8  # visibility below this -> occluded
 SMALL_BELOW_PX = 6.0  # box width below this -> small
 BLURRED_ABOVE_PX = 1.5  # motion-blur streak at the head above this -> blurred
 FLICKER_DARK_BELOW = 1e-6  # a lit lamp whose PWM was off for the whole exposure -> flickered dark
-MAX_RANGE_M = 200.0
+MAX_RANGE_M = 200.0  # for the wide camera; see label_range_m
 FACING_MIN_COS = 0.5  # heads seen more than 60 deg off their axis are not labelled
 
 
@@ -97,18 +97,30 @@ class HeadView:
     center_uv: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
-def head_views(camera: Camera, pose: Pose, heads, corners: Optional[Mapping[str, np.ndarray]] = None) -> list[HeadView]:
-    """Heads whose front faces the camera, lie within range and project into the image.
+def label_range_m(camera: Camera) -> float:
+    """How far [m] heads are labelled in ``camera``: :data:`MAX_RANGE_M` for the 40 deg camera, and
+    as far as a head keeps the same width in pixels (1.5 px) in any other (518 m for the 16 deg one)."""
+    return MAX_RANGE_M * camera.intrinsics.fx / Camera().intrinsics.fx
+
+
+def head_views(
+    camera: Camera,
+    pose: Pose,
+    heads,
+    corners: Optional[Mapping[str, np.ndarray]] = None,
+    range_m: float = MAX_RANGE_M,
+) -> list[HeadView]:
+    """Heads whose front faces the camera, lie within ``range_m`` [m] and project into the image.
 
     ``corners`` may hold each head's :meth:`~tlsim.hdmap.model.SignalHead.corners` by id (they are static).
     """
     cam_pos = camera.camera_position_world(pose)
     out = []
-    for head in _maybe_in_view(cam_pos, heads):
+    for head in _maybe_in_view(cam_pos, heads, range_m):
         pos = np.array(head.position)
         to_cam = cam_pos - pos
         dist = float(np.linalg.norm(to_cam))
-        if dist > MAX_RANGE_M or dist < 1.0:
+        if dist > range_m or dist < 1.0:
             continue
         facing = np.array([math.cos(head.yaw_rad), math.sin(head.yaw_rad), 0.0])
         if float(np.dot(facing, to_cam / dist)) < FACING_MIN_COS:
@@ -128,7 +140,7 @@ def head_views(camera: Camera, pose: Pose, heads, corners: Optional[Mapping[str,
     return out
 
 
-def _maybe_in_view(cam_pos: np.ndarray, heads) -> list:
+def _maybe_in_view(cam_pos: np.ndarray, heads, range_m: float) -> list:
     """The heads not clearly out of range or facing away: a vectorised pre-filter with a margin, so that
     the exact per-head tests of :func:`head_views` alone decide every case near a threshold."""
     heads = list(heads)
@@ -140,7 +152,7 @@ def _maybe_in_view(cam_pos: np.ndarray, heads) -> list:
     with np.errstate(divide="ignore", invalid="ignore"):
         facing = (np.cos(yaw) * to_cam[:, 0] + np.sin(yaw) * to_cam[:, 1]) / dist
     margin = 1e-6
-    keep = (dist <= MAX_RANGE_M + margin) & (dist >= 1.0 - margin) & ~(facing < FACING_MIN_COS - margin)
+    keep = (dist <= range_m + margin) & (dist >= 1.0 - margin) & ~(facing < FACING_MIN_COS - margin)
     return [h for h, k in zip(heads, keep) if k]
 
 

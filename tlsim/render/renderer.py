@@ -49,6 +49,7 @@ class Frame:
         exposure: exposure time, EV and gain of the frame.
         lights: ground truth of every head in view.
         lamp_mask: ``(H, W)`` bool, pixels of lit lamps (after occlusion).
+        camera: the rig camera's name (``wide`` for a single camera).
     """
 
     image: np.ndarray
@@ -57,6 +58,7 @@ class Frame:
     exposure: ExposureSample
     lights: list[gt.HeadTruth] = field(default_factory=list)
     lamp_mask: Optional[np.ndarray] = None
+    camera: str = "wide"
 
 
 class Renderer:
@@ -70,6 +72,9 @@ class Renderer:
         camera: the shared camera model (default 640x384, 40 deg).
         renderer: ``auto`` (EGL if it loads, else TinyRenderer), ``egl`` or ``tiny``.
         isp_params: ISP settings; JPEG quality comes from ``conditions``.
+        share: another camera's renderer of the same car, whose pybullet world, layout and LED
+            phases this one uses (see :class:`RigRenderer`); that renderer closes the world.
+        sensor_salt: with ``share``, salts this camera's sensor stream (exposure walk, noise).
     """
 
     def __init__(
@@ -82,18 +87,28 @@ class Renderer:
         camera: Optional[Camera] = None,
         renderer: RendererName = "auto",
         isp_params: Optional[IspParams] = None,
+        share: Optional["Renderer"] = None,
+        sensor_salt: int = 0,
     ) -> None:
         self.hdmap = hdmap
         self.camera = camera or Camera()
         self.conditions = realise(conditions)
-        self.layout = build_layout(hdmap, tuple(occluders), seed=seed)
-        self.backend = PybulletScene(self.layout, self.camera, renderer)
-        self.rng = np.random.default_rng(seed + 7919)
-        self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
-        # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
-        self.led_hz = {
-            h.id: self.conditions.pwm_hz * float(1.0 + 0.02 * (2 * self.rng.random() - 1)) for h in hdmap.heads
-        }
+        self._owns_backend = share is None
+        if share is None:
+            self.layout = build_layout(hdmap, tuple(occluders), seed=seed)
+            self.backend = PybulletScene(self.layout, self.camera, renderer)
+            self.rng = np.random.default_rng(seed + 7919)
+            self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
+            # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
+            self.led_hz = {
+                h.id: self.conditions.pwm_hz * float(1.0 + 0.02 * (2 * self.rng.random() - 1)) for h in hdmap.heads
+            }
+        else:
+            # Another camera of the same car: the world and its LEDs are the first camera's; the
+            # sensor (exposure walk, noise) is its own, so adding it leaves the first camera's frames as they were.
+            self.layout, self.backend = share.layout, share.backend
+            self.led_phase, self.led_hz = share.led_phase, share.led_hz
+            self.rng = np.random.default_rng([seed + 7919, sensor_salt])
         base = isp_params or IspParams()
         self.isp = Isp(replace(base, jpeg_quality=self.conditions.jpeg_quality))
         self._exposure: Optional[ExposureSample] = None
@@ -112,7 +127,8 @@ class Renderer:
         return self.backend.renderer_name
 
     def close(self) -> None:
-        self.backend.close()
+        if self._owns_backend:
+            self.backend.close()
         if self._noise_worker is not None:
             self._noise_worker.shutdown(wait=True)
             self._noise_worker = None
@@ -124,9 +140,14 @@ class Renderer:
         self.close()
 
     def sync(self, vehicles: Iterable, around_xy: Optional[tuple[float, float]] = None) -> None:
-        """Mirror SUMO vehicles (``VehicleState``s) into the scene."""
+        """Mirror SUMO vehicles (``VehicleState``s) into the scene.
+
+        A renderer that shares another's world only records them (for their lights at night):
+        the world's owner moves them.
+        """
         self._vehicles = list(vehicles)
-        self.backend.sync_vehicles(self._vehicles, around_xy)
+        if self._owns_backend:
+            self.backend.sync_vehicles(self._vehicles, around_xy)
 
     # ------------------------------------------------------------------ the frame
     def capture(
@@ -146,14 +167,15 @@ class Renderer:
         """
         exp = self._advance_exposure(t_s)
         normal = self._noise_ahead()
-        cap = self.backend.capture(pose)
+        cap = self.backend.capture(pose, self.camera)
         lin = self._base_light(cap.rgb, cap.depth_m)
         h, w = cap.depth_m.shape
         lamp_mask = np.zeros((h, w), bool)
         lamp_colors = np.zeros((h, w, 3), np.float32)
         cam_xy = self.camera.camera_position_world(pose)[:2]
-        heads = [self.layout.heads[hd.id] for hd in self.hdmap.heads_within(cam_xy[0], cam_xy[1], gt.MAX_RANGE_M)]
-        views = gt.head_views(self.camera, pose, heads, self._corners)
+        reach = gt.label_range_m(self.camera)
+        heads = [self.layout.heads[hd.id] for hd in self.hdmap.heads_within(cam_xy[0], cam_xy[1], reach)]
+        views = gt.head_views(self.camera, pose, heads, self._corners, reach)
         in_view = {v.head_id for v in views}
         dark_by_flicker = self._light_heads(
             lin,

@@ -1,0 +1,78 @@
+"""The camera rig: the shipped cameras, the options that name them, and bad camera lists."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from tlsim.errors import ConfigError
+from tlsim.render.camera import Camera
+from tlsim.render.rig import TELE_HFOV_DEG, default_rig, parse_cameras
+
+
+def test_the_wide_camera_is_todays_camera_and_the_tele_resolves_a_head_at_150_m():
+    rig = default_rig()
+    assert rig.names == ("wide", "tele")
+    assert rig["wide"].camera.intrinsics == Camera().intrinsics
+    assert rig["wide"].camera.mount == rig["tele"].camera.mount == Camera().mount
+    tele = rig["tele"].camera.intrinsics
+    assert (tele.width_px, tele.height_px) == (640, 384)
+    assert math.degrees(tele.hfov_rad) == pytest.approx(TELE_HFOV_DEG)
+    assert 0.35 * tele.fx / 150.0 >= 5.0
+    assert 0.35 * rig["wide"].camera.intrinsics.fx / 150.0 < 2.5
+    assert [c.name for c in rig.by_focal_length()] == ["tele", "wide"]
+    assert rig.widest.name == "wide"
+
+
+@pytest.mark.parametrize(
+    "value, names",
+    [
+        (None, ("wide",)),
+        ("wide", ("wide",)),
+        ("rig", ("wide", "tele")),
+        ("wide,tele", ("wide", "tele")),
+        (["tele"], ("tele",)),
+    ],
+)
+def test_option_values(value, names):
+    assert parse_cameras(value).names == names
+
+
+def test_a_camera_of_ones_own():
+    rig = parse_cameras(
+        [
+            "wide",
+            {
+                "name": "tele30",
+                "width_px": 960,
+                "height_px": 576,
+                "hfov_deg": 30,
+                "mount": {"height_m": 1.6, "pitch_deg": 2},
+            },
+        ]
+    )
+    cam = rig["tele30"].camera
+    assert (cam.intrinsics.width_px, cam.intrinsics.height_px) == (960, 576)
+    assert math.degrees(cam.intrinsics.hfov_rad) == pytest.approx(30.0)
+    assert cam.mount.height_m == 1.6 and cam.mount.pitch_rad == pytest.approx(math.radians(2.0))
+    assert cam.mount.forward_m == Camera().mount.forward_m
+
+
+@pytest.mark.parametrize(
+    "value, match",
+    [
+        ("wide,fisheye", "unknown camera 'fisheye'"),
+        ("wide,wide", "camera names repeat"),
+        ([], "rig is empty"),
+        ([{"name": "x", "hfov_deg": 200}], "outside"),
+        ([{"name": "x", "zoom": 2}], "unknown keys"),
+        ([{"name": "x", "mount": {"height": 1}}], "malformed mount"),
+        ([{"name": "x", "width_px": "wide"}], "malformed"),
+        ([{"name": "x", "mount": {"height_m": "nan"}}], "malformed"),
+        (42, "expected a camera list"),
+    ],
+)
+def test_bad_camera_lists_are_named(value, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_cameras(value)
