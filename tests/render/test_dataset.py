@@ -114,6 +114,7 @@ def test_train_only_extra_data_and_its_identity(tiny, tmp_path, capsys):
         "frames_per_clip": 2,
         "mix": "near-rare",
         "train_only": True,
+        "cameras": ["wide"],
     }
     assert "--mix near-rare --train-only" in (out / "card.md").read_text()
     labels = json.loads((out / "clips" / "c00001" / "labels.json").read_text())
@@ -145,3 +146,46 @@ def test_train_only_extra_data_and_its_identity(tiny, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "mix 'default', not 'near-rare'" in err[0] and "another --out" in err[0]
     assert not (tiny_out / "clips" / "c00003").exists()
+
+
+def test_a_rig_writes_each_cameras_stream_as_a_clip_in_its_clips_split(tiny, tmp_path):
+    wide_out, _ = tiny
+    out = tmp_path / "rig"
+    stats = generate(str(out), clips=3, frames=4, seed=11, workers=1, cameras="rig")
+    splits = json.loads((out / "splits.json").read_text())
+    wide_splits = json.loads((wide_out / "splits.json").read_text())
+    for split, ids in wide_splits.items():
+        assert splits[split] == sorted(ids + [f"{c}-tele" for c in ids])
+    for cid in ["c00000", "c00001", "c00002"]:
+        wide = json.loads((out / "clips" / cid / "labels.json").read_text())
+        tele = json.loads((out / "clips" / f"{cid}-tele" / "labels.json").read_text())
+        assert (wide["camera"], tele["camera"]) == ("wide", "tele")
+        assert (wide["hfov_deg"], tele["hfov_deg"]) == (40.0, 16.0)
+        assert tele["clip_id"] == f"{cid}-tele" and tele["plan"] == wide["plan"]
+        # the wide stream is the wide-only dataset's, frame for frame
+        assert wide["frames"] == json.loads((wide_out / "clips" / cid / "labels.json").read_text())["frames"]
+        assert (out / "clips" / cid / "frame_000002.jpg").read_bytes() == (
+            wide_out / "clips" / cid / "frame_000002.jpg"
+        ).read_bytes()
+        for fw, ft in zip(wide["frames"], tele["frames"]):
+            assert (fw["t_s"], fw["ego"]) == (ft["t_s"], ft["ego"])
+            boxes = {l["head_id"]: l["box"] for l in fw["lights"]}
+            for light in ft["lights"]:
+                if light["head_id"] in boxes and not light["truncated"]:
+                    w = boxes[light["head_id"]]
+                    assert light["box"][2] - light["box"][0] > 2.0 * (w[2] - w[0])
+    cams = {split: s["cameras"] for split, s in stats.items() if s["clips"]}
+    assert all(set(c) == {"wide", "tele"} for c in cams.values())
+    assert set(next(iter(cams.values()))["tele"]["distance"]) == {
+        "0-20",
+        "20-50",
+        "50-100",
+        "100-150",
+        "150-200",
+        "200-inf",
+    }
+    card = (out / "card.md").read_text()
+    assert "## Cameras: lights per distance bin [m]" in card and "| tele |" in card and "--cameras rig" in card
+    assert render_one(str(out), 11, 1, 4, cameras="rig")["status"] == "exists"
+    with pytest.raises(TlsimError, match="cameras"):
+        generate(str(out), clips=3, frames=4, seed=11, workers=1)

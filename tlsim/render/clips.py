@@ -15,7 +15,9 @@ from tlsim.ego.path import RoutePath
 from tlsim.errors import TrafficError
 from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.render.camera import Camera, Pose
+from tlsim.render.multicam import RigRenderer
 from tlsim.render.renderer import Frame, Renderer
+from tlsim.render.rig import Rig
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.schema import Conditions, EgoRoute, Occluder
 from tlsim.traffic.session import SessionConfig, TrafficSession
@@ -50,13 +52,18 @@ class ClipSpec:
 
 @dataclass
 class ClipFrame:
-    """A rendered frame plus the ego's state and the relevant stop line."""
+    """A rendered frame plus the ego's state and the relevant stop line.
+
+    ``frame`` is the first camera's; ``views`` holds every camera's frame by name when the clip
+    was rendered with a rig (else it is empty).
+    """
 
     frame: Frame
     ego_speed_mps: float
     ego_xy: tuple[float, float]
     ego_yaw_rad: float
     stop_distance_m: Optional[float]
+    views: dict = field(default_factory=dict)
 
 
 def ego_camera_pose(x_front_m: float, y_front_m: float, yaw_rad: float, length_m: float) -> Pose:
@@ -72,8 +79,12 @@ def render_clip(
     renderer: str = "auto",
     camera: Optional[Camera] = None,
     max_wait_s: float = 30.0,
+    rig: Optional[Rig] = None,
 ) -> Iterator[ClipFrame]:
     """Yield ``spec.frames`` frames of the ego approaching its next signal.
+
+    With ``rig``, every camera of it renders each frame (:class:`~tlsim.render.multicam.RigRenderer`;
+    ``camera`` is then unused).
 
     Raises:
         TrafficError: the ego could not depart, or SUMO failed.
@@ -82,7 +93,7 @@ def render_clip(
     cfg = SessionConfig(seed=spec.seed)
     with (
         TrafficSession(scene, cfg, ego=spec.ego) as session,
-        Renderer(hdmap, spec.conditions, spec.occluders, seed=spec.seed, renderer=renderer, camera=camera) as rend,
+        _renderer(hdmap, spec, renderer, camera, rig) as rend,
     ):
         path = RoutePath(hdmap, hdmap.route_lane_path(spec.ego.start_lane, session.ego_route))
         driver = OracleRouteDriver(session, path)
@@ -116,8 +127,16 @@ def render_clip(
                 stop = hdmap.next_stop(ego.lane_id, pos, session.ego_route)
             relevant = [h.id for h in stop.heads] if stop is not None else []
             rend.sync(session.vehicles(), around_xy=(ego.x_m, ego.y_m))
-            frame = rend.capture(pose, session.time_s, session.all_tls_states(), ego.speed_mps, relevant)
+            shot = rend.capture(pose, session.time_s, session.all_tls_states(), ego.speed_mps, relevant)
+            views = shot if rig is not None else {}
+            frame = next(iter(shot.values())) if rig is not None else shot
             produced += 1
             yield ClipFrame(
-                frame, ego.speed_mps, (ego.x_m, ego.y_m), ego.yaw_rad, None if stop is None else stop.distance_m
+                frame, ego.speed_mps, (ego.x_m, ego.y_m), ego.yaw_rad, None if stop is None else stop.distance_m, views
             )
+
+
+def _renderer(hdmap: HDMap, spec: ClipSpec, renderer: str, camera: Optional[Camera], rig: Optional[Rig]):
+    if rig is not None:
+        return RigRenderer(hdmap, spec.conditions, spec.occluders, rig=rig, seed=spec.seed, renderer=renderer)
+    return Renderer(hdmap, spec.conditions, spec.occluders, seed=spec.seed, renderer=renderer, camera=camera)

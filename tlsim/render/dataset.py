@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import multiprocessing as mp
 import os
 import re
@@ -53,10 +54,11 @@ from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.routes import auto_ego_route
 from tlsim.render.clips import ClipFrame, ClipSpec, render_clip
 from tlsim.render.plans import GRIDS, MIXES, ClipPlan, check_mix, plan_clip, plan_conditions, plan_occluders
+from tlsim.render.rig import Rig, RigCamera, parse_cameras
 from tlsim.scenes import Scene, load_scene
 from tlsim.scenes.schema import EgoRoute
 
-DISTANCE_BINS = ((0, 20), (20, 50), (50, 100), (100, 1e9))
+DISTANCE_BINS = ((0, 20), (20, 50), (50, 100), (100, 150), (150, 200), (200, 1e9))
 
 
 def grid_net(index: int, folder: Path) -> Path:
@@ -99,16 +101,28 @@ def grid_net(index: int, folder: Path) -> Path:
     return out
 
 
-def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str = "auto", mix: str = "default") -> dict:
+def render_one(
+    out_dir: str,
+    seed: int,
+    index: int,
+    frames: int,
+    renderer: str = "auto",
+    mix: str = "default",
+    cameras: str = "wide",
+) -> dict:
     """Render clip ``index`` into ``out_dir/clips/<id>`` (atomically); returns a status record.
 
-    A plan whose scene gives no ego route, whose rendering fails or whose route ends within
-    ``frames`` frames is redrawn as the next attempt, up to six.
+    With a rig (``cameras``, as ``--cameras`` takes it), the first camera's stream goes to
+    ``clips/<id>`` and each other camera's to ``clips/<id>-<camera>``: every stream is a clip of
+    its own (its labels name the camera), and all are written or none. A plan whose scene gives
+    no ego route, whose rendering fails or whose route ends within ``frames`` frames is redrawn
+    as the next attempt, up to six.
     """
     out = Path(out_dir)
+    rig = parse_cameras(cameras)
     clip_id = f"c{index:05d}"
-    final = out / "clips" / clip_id
-    if (final / "labels.json").is_file():
+    finals = {cam.name: out / "clips" / stream_id(clip_id, rig, cam.name) for cam in rig.cameras}
+    if all((f / "labels.json").is_file() for f in finals.values()):
         return {"clip": clip_id, "status": "exists"}
     last_error = ""
     for attempt in range(6):
@@ -119,25 +133,38 @@ def render_one(out_dir: str, seed: int, index: int, frames: int, renderer: str =
             last_error = str(err)
             continue
         spec = _clip_spec(plan, scene, hdmap, ego, frames)
-        tmp = out / "clips" / f".{clip_id}.tmp{os.getpid()}"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
+        tmps = {name: f.with_name(f".{f.name}.tmp{os.getpid()}") for name, f in finals.items()}
+        for tmp in tmps.values():
+            shutil.rmtree(tmp, ignore_errors=True)
+            tmp.mkdir(parents=True)
         try:
-            records = _write_frames(tmp, scene, hdmap, spec, renderer)
+            records = _write_frames(tmps, scene, hdmap, spec, renderer, rig)
         except TlsimError as err:
             last_error = str(err)
-            shutil.rmtree(tmp, ignore_errors=True)
+            _remove(tmps.values())
             continue
-        if len(records) < frames:
-            last_error = f"route ended after {len(records)} frames"
-            shutil.rmtree(tmp, ignore_errors=True)
+        if len(records[rig.cameras[0].name]) < frames:
+            last_error = f"route ended after {len(records[rig.cameras[0].name])} frames"
+            _remove(tmps.values())
             continue
-        labels = _clip_labels(clip_id, plan, attempt, spec.ego, records)
-        atomic_write_text(tmp / "labels.json", json.dumps(labels, separators=(",", ":")))
-        shutil.rmtree(final, ignore_errors=True)
-        os.replace(tmp, final)
+        for cam in rig.cameras:
+            labels = _clip_labels(finals[cam.name].name, plan, attempt, spec.ego, records[cam.name], cam)
+            atomic_write_text(tmps[cam.name] / "labels.json", json.dumps(labels, separators=(",", ":")))
+        for name, final in finals.items():
+            shutil.rmtree(final, ignore_errors=True)
+            os.replace(tmps[name], final)
         return {"clip": clip_id, "status": "written", "attempt": attempt}
     return {"clip": clip_id, "status": "failed", "error": last_error}
+
+
+def stream_id(clip_id: str, rig: Rig, camera: str) -> str:
+    """The clip id of one camera's stream: the clip's own for the rig's first camera, ``<id>-<camera>`` else."""
+    return clip_id if camera == rig.cameras[0].name else f"{clip_id}-{camera}"
+
+
+def _remove(folders) -> None:
+    for f in folders:
+        shutil.rmtree(f, ignore_errors=True)
 
 
 def _scene_and_route(plan: ClipPlan, nets: Path) -> tuple[Scene, HDMap, EgoRoute]:
@@ -168,23 +195,30 @@ def _clip_spec(plan: ClipPlan, scene: Scene, hdmap: HDMap, ego: EgoRoute, frames
     )
 
 
-def _write_frames(folder: Path, scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str) -> list[dict]:
-    """Render the clip's frames as JPEGs into ``folder``; returns each frame's label record."""
-    records = []
-    for k, cf in enumerate(render_clip(scene, hdmap, spec, renderer=renderer)):
-        name = f"frame_{k:06d}.jpg"
-        cv2.imwrite(str(folder / name), cv2.cvtColor(cf.frame.image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95])
-        records.append(_frame_record(k, name, cf))
+def _write_frames(folders: dict, scene: Scene, hdmap: HDMap, spec: ClipSpec, renderer: str, rig: Rig) -> dict:
+    """Render the clip's frames as JPEGs, each camera's into ``folders[camera]``; returns each
+    camera's frame label records."""
+    records: dict = {name: [] for name in folders}
+    single = len(rig) == 1 and rig.cameras[0].name == "wide"
+    clip = render_clip(scene, hdmap, spec, renderer=renderer, rig=None if single else rig)
+    for k, cf in enumerate(clip):
+        views = cf.views or {"wide": cf.frame}
+        for name, frame in views.items():
+            file = f"frame_{k:06d}.jpg"
+            cv2.imwrite(
+                str(folders[name] / file), cv2.cvtColor(frame.image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95]
+            )
+            records[name].append(_frame_record(k, file, cf, frame))
     return records
 
 
-def _frame_record(k: int, name: str, cf: ClipFrame) -> dict:
+def _frame_record(k: int, name: str, cf: ClipFrame, frame) -> dict:
     """One frame's labels: time [s], exposure (EV, gain [dB], time [s]), ego pose [m, rad, m/s], lights."""
-    e = cf.frame.exposure
+    e = frame.exposure
     return {
         "index": k,
         "file": name,
-        "t_s": round(cf.frame.t_s, 3),
+        "t_s": round(frame.t_s, 3),
         "ev": round(e.ev_target, 3),
         "gain_db": round(e.gain_db, 2),
         "exposure_s": round(e.exposure_s, 6),
@@ -195,20 +229,25 @@ def _frame_record(k: int, name: str, cf: ClipFrame) -> dict:
             "speed_mps": round(cf.ego_speed_mps, 3),
         },
         "stop_distance_m": None if cf.stop_distance_m is None else round(cf.stop_distance_m, 2),
-        "lights": [l.to_json() for l in cf.frame.lights],
+        "lights": [l.to_json() for l in frame.lights],
     }
 
 
-def _clip_labels(clip_id: str, plan: ClipPlan, attempt: int, ego: EgoRoute, records: list[dict]) -> dict:
+def _clip_labels(
+    clip_id: str, plan: ClipPlan, attempt: int, ego: EgoRoute, records: list[dict], camera: RigCamera
+) -> dict:
     """The clip's ``labels.json``: camera, the conditions Table I counts, the plan as provenance, the frames."""
     night = plan.time_of_day_h < 5.5 or plan.time_of_day_h > 19.2
+    k = camera.camera.intrinsics
     return {
         "clip_id": clip_id,
         "scene": plan.scene,
         "seed": plan.seed,
         "fps": 15.0,
-        "width": 640,
-        "height": 384,
+        "width": k.width_px,
+        "height": k.height_px,
+        "camera": camera.name,
+        "hfov_deg": round(math.degrees(k.hfov_rad), 4),
         "conditions": {
             "time_of_day_h": round(plan.time_of_day_h, 2),
             "night": night,
@@ -234,15 +273,8 @@ def _worker(args):
     return render_one(*args)
 
 
-def write_splits(out: Path, clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
-    """70/10/20 train/val/test by clip (seeded), or every clip in train when ``train_only``."""
-    splits = plan_splits(clip_ids, seed, train_only)
-    atomic_write_text(out / "splits.json", json.dumps(splits, indent=0))
-    return splits
-
-
 def plan_splits(clip_ids: list[str], seed: int, train_only: bool = False) -> dict:
-    """The split lists :func:`write_splits` writes for ``clip_ids``, without writing them."""
+    """70/10/20 train/val/test by clip (seeded), or every clip in train when ``train_only``."""
     rng = np.random.default_rng(seed)
     ids = sorted(clip_ids)
     order = rng.permutation(len(ids))
@@ -260,8 +292,13 @@ def plan_splits(clip_ids: list[str], seed: int, train_only: bool = False) -> dic
 _LIGHT_FLAGS = ("occluded", "truncated", "blurred", "small", "flickered_dark", "relevant")
 
 
+def _bin_key(a: float, b: float) -> str:
+    return f"{a}-{b if b < 1e8 else 'inf'}"
+
+
 def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
-    """Table I statistics per split: clips, frames, lights and states; per distance bin and condition."""
+    """Table I statistics per split: clips, frames, lights and states; per distance bin and condition;
+    and each camera's clips, frames, lights and lights per distance bin (``cameras``)."""
     stats = {}
     for split, ids in splits.items():
         s = {
@@ -269,7 +306,7 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
             "frames": 0,
             "lights": 0,
             "states": {"red": 0, "yellow": 0, "green": 0, "off": 0},
-            "distance": {f"{a}-{b if b < 1e8 else 'inf'}": 0 for a, b in DISTANCE_BINS},
+            "distance": {_bin_key(a, b): 0 for a, b in DISTANCE_BINS},
             "conditions": {
                 "day": 0,
                 "dusk": 0,
@@ -283,32 +320,44 @@ def dataset_stats(out: Path, splits: dict, min_visibility: float = 0.2) -> dict:
                 "signal_blink": 0,
             },
             "flags": {**{flag: 0 for flag in _LIGHT_FLAGS}, "state_unseen": 0},
+            "cameras": {},
         }
         for cid in ids:
-            labels = json.loads((out / "clips" / cid / "labels.json").read_text())
-            c = labels["conditions"]
-            s["frames"] += len(labels["frames"])
-            s["conditions"]["night" if c["night"] else "dusk" if c["dusk"] else "day"] += 1
-            for key in ("glare", "overexposed", "underexposed", "flicker"):
-                s["conditions"][key] += int(bool(c[key]))
-            s["conditions"]["rain"] += int(c["weather"] == "rain")
-            s["conditions"]["signal_off"] += int(c["signal_mode"] == "off")
-            s["conditions"]["signal_blink"] += int(c["signal_mode"] == "blink")
-            for fr in labels["frames"]:
-                for light in fr["lights"]:
-                    if light["visibility"] < min_visibility:
-                        continue
-                    s["lights"] += 1
-                    s["states"][light["state"]] += 1
-                    for a, b in DISTANCE_BINS:
-                        if a <= light["distance_m"] < b:
-                            s["distance"][f"{a}-{b if b < 1e8 else 'inf'}"] += 1
-                    for flag in _LIGHT_FLAGS:
-                        s["flags"][flag] += int(bool(light[flag]))
-                    # an ignore region for the reader; labels written before the field have none
-                    s["flags"]["state_unseen"] += int(not light.get("state_seen", True))
+            _count_clip(s, json.loads((out / "clips" / cid / "labels.json").read_text()), min_visibility)
         stats[split] = s
     return stats
+
+
+def _count_clip(s: dict, labels: dict, min_visibility: float) -> None:
+    c = labels["conditions"]
+    cam = s["cameras"].setdefault(
+        labels.get("camera", "wide"),
+        {"clips": 0, "frames": 0, "lights": 0, "distance": {_bin_key(a, b): 0 for a, b in DISTANCE_BINS}},
+    )
+    cam["clips"] += 1
+    cam["frames"] += len(labels["frames"])
+    s["frames"] += len(labels["frames"])
+    s["conditions"]["night" if c["night"] else "dusk" if c["dusk"] else "day"] += 1
+    for key in ("glare", "overexposed", "underexposed", "flicker"):
+        s["conditions"][key] += int(bool(c[key]))
+    s["conditions"]["rain"] += int(c["weather"] == "rain")
+    s["conditions"]["signal_off"] += int(c["signal_mode"] == "off")
+    s["conditions"]["signal_blink"] += int(c["signal_mode"] == "blink")
+    for fr in labels["frames"]:
+        for light in fr["lights"]:
+            if light["visibility"] < min_visibility:
+                continue
+            s["lights"] += 1
+            cam["lights"] += 1
+            s["states"][light["state"]] += 1
+            for a, b in DISTANCE_BINS:
+                if a <= light["distance_m"] < b:
+                    s["distance"][_bin_key(a, b)] += 1
+                    cam["distance"][_bin_key(a, b)] += 1
+            for flag in _LIGHT_FLAGS:
+                s["flags"][flag] += int(bool(light[flag]))
+            # an ignore region for the reader; labels written before the field have none
+            s["flags"]["state_unseen"] += int(not light.get("state_seen", True))
 
 
 _GENERATED = "Generated by `{command}` in {minutes:.1f} min on this machine."
@@ -349,6 +398,7 @@ def write_card(out: Path, stats: dict, command: str, seconds: float, failed: lis
     ]
     for split, s in stats.items():
         lines.append(f"| {split} | " + " | ".join(str(s["distance"][b]) for b in bins) + " |")
+    lines += _camera_table(stats, bins)
     conds = list(next(iter(stats.values()))["conditions"])
     lines += [
         "",
@@ -375,6 +425,24 @@ def write_card(out: Path, stats: dict, command: str, seconds: float, failed: lis
     atomic_write_text(out / "stats.json", json.dumps(stats, indent=1))
 
 
+def _camera_table(stats: dict, bins: list) -> list[str]:
+    """The card's per-camera table: each camera's clips, frames and lights per distance bin [m]."""
+    lines = [
+        "",
+        "## Cameras: lights per distance bin [m]",
+        "",
+        "Each camera's stream of a clip is a clip of its own (`<id>-<camera>` beyond the first camera).",
+        "",
+        "| split | camera | clips | frames | lights | " + " | ".join(bins) + " |",
+        "|" + " --- |" * (len(bins) + 5),
+    ]
+    for split, s in stats.items():
+        for name, cam in s["cameras"].items():
+            cells = [split, name, cam["clips"], cam["frames"], cam["lights"], *(cam["distance"][b] for b in bins)]
+            lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+    return lines
+
+
 def check_identity(out: Path, identity: dict) -> None:
     """Refuse to resume into ``out`` when its ``dataset.json`` (seed, mix, split mode, frames per
     clip) differs from ``identity``; write it when absent. A folder of clips without the file
@@ -396,6 +464,7 @@ def check_identity(out: Path, identity: dict) -> None:
         }
     else:
         old = identity
+    old = {"cameras": ["wide"], **old}  # a folder written before the rig existed holds the wide camera
     changed = [k for k in identity if old.get(k) != identity[k]]
     if changed:
         k = changed[0]
@@ -416,8 +485,12 @@ def generate(
     mix: str = "default",
     train_only: bool = False,
     only_split: str | None = None,
+    cameras: str = "wide",
 ) -> dict:
     """Render (or resume) the dataset; returns the statistics.
+
+    ``cameras`` (as ``--cameras`` takes it: ``wide``, ``rig``, ``wide,tele``): every camera's
+    stream of a clip is a clip of its own (:func:`render_one`), in the split of its clip.
 
     ``only_split`` (train, val or test): render only the clips the full run would put in that
     split, with the same ids and per-clip seeds (so the same pixels and labels), and write a
@@ -431,13 +504,15 @@ def generate(
         raise TlsimError(f"--only-split {only_split!r} is not a split", "pass train, val or test")
     out_path = Path(out)
     (out_path / "clips").mkdir(parents=True, exist_ok=True)
-    check_identity(out_path, {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)})
+    rig = parse_cameras(cameras)
+    identity = {"seed": seed, "frames_per_clip": frames, "mix": mix, "train_only": bool(train_only)}
+    check_identity(out_path, {**identity, "cameras": list(rig.names)})
     t0 = time.time()
     indices = list(range(clips))
     if only_split is not None:
         wanted = set(plan_splits([f"c{i:05d}" for i in indices], seed, train_only)[only_split])
         indices = [i for i in indices if f"c{i:05d}" in wanted]
-    jobs = [(str(out_path), seed, i, frames, renderer, mix) for i in indices]
+    jobs = [(str(out_path), seed, i, frames, renderer, mix, ",".join(rig.names)) for i in indices]
     results = []
     try:
         from tqdm import tqdm  # lazy: an optional progress bar, wanted only by a dataset run
@@ -455,15 +530,17 @@ def generate(
     failed = sorted(r["clip"] for r in results if r["status"] == "failed")
     done = sorted(r["clip"] for r in results if r["status"] != "failed")
     if only_split is None:
-        splits = write_splits(out_path, done, seed, train_only)
+        splits = plan_splits(done, seed, train_only)
     else:
         # the other splits' clips are not on disk: list none of them, so no reader expects them
         splits = {s: (done if s == only_split else []) for s in ("train", "val", "test")}
-        atomic_write_text(out_path / "splits.json", json.dumps(splits, indent=0))
+    splits = {s: sorted(stream_id(c, rig, n) for c in ids for n in rig.names) for s, ids in splits.items()}
+    atomic_write_text(out_path / "splits.json", json.dumps(splits, indent=0))
     stats = dataset_stats(out_path, splits)
     cmd = f"python -m tlsim.render.dataset --out {out} --clips {clips} --frames-per-clip {frames} --seed {seed}"
     cmd += (f" --mix {mix}" if mix != "default" else "") + (" --train-only" if train_only else "")
     cmd += f" --only-split {only_split}" if only_split is not None else ""
+    cmd += f" --cameras {cameras}" if rig.names != ("wide",) else ""
     write_card(out_path, stats, cmd, time.time() - t0, failed)
     return stats
 
@@ -496,6 +573,12 @@ def main(argv: list[str] | None = None) -> int:
         help="render only the clips the full run puts in this split (same ids, seeds and pixels); "
         "splits.json then lists only them",
     )
+    parser.add_argument(
+        "--cameras",
+        default="wide",
+        help="wide (the one 40 deg camera), rig (wide + 16 deg telephoto) or a list such as wide,tele: "
+        "each camera's stream of a clip is written as a clip of its own (<id>-<camera> beyond the first)",
+    )
     args = parser.parse_args(argv)
     try:
         if args.clips < 1 or args.frames_per_clip < 1:
@@ -510,6 +593,7 @@ def main(argv: list[str] | None = None) -> int:
             args.mix,
             args.train_only,
             args.only_split,
+            args.cameras,
         )
     except TlsimError as err:
         print(f"error: {err}", file=sys.stderr)
