@@ -4,7 +4,8 @@ import json
 
 import pytest
 
-from tlsim.render.dataset import card_generation, dataset_stats, render_one, write_card
+from tlsim.render.dataset import render_one
+from tlsim.render.dataset_card import card_generation, dataset_stats, write_card
 from tlsim.render.relabel import RelabelError, main, relabel_dataset
 
 BLINK_CLIP = 16  # clip 16 of dataset seed 0 has its signals blinking

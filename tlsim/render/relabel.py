@@ -29,7 +29,8 @@ from tlsim.hdmap.map import HDMap
 from tlsim.render import groundtruth as gt
 from tlsim.render.camera import Camera
 from tlsim.render.clips import ego_camera_pose
-from tlsim.render.dataset import card_generation, dataset_stats, grid_net, write_card
+from tlsim.render.dataset import grid_net
+from tlsim.render.dataset_card import card_generation, dataset_stats, write_card
 from tlsim.render.world import head_lamps
 from tlsim.scenes import load_scene
 from tlsim.scenes.schema import EgoDims
