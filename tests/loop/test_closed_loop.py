@@ -63,6 +63,14 @@ def test_camera_loop_with_gt_boxes(cross4):
     assert s["red_violations"] == 0 and s["stopped_correctly"] == 1
     assert result.selector["accuracy"] > 0.8
     assert sum(result.timings.values()) > 0 and result.timings["render"] > 0
+    # By distance: the bins count every frame with the line within 200 m (the headline, 120 m).
+    bins = result.selector["by_distance"]
+    assert list(bins) == ["0-50", "50-100", "100-150", "150-200"]
+    within = [r.stop_distance_m for r in result.records if r.true_state is not None and r.stop_distance_m <= 200.0]
+    assert sum(b["frames"] for b in bins.values()) == len(within)
+    assert result.selector["frames"] == sum(d <= 120.0 for d in within)
+    assert all(b["frames"] == b["correct"] + b["wrong"] + b["unknown"] for b in bins.values())
+    assert bins["0-50"]["frames"] > 0 and bins["0-50"]["accuracy"] > 0.8 and bins["150-200"]["accuracy"] is None
 
 
 def test_same_seed_same_trajectory(cross4):

@@ -7,7 +7,8 @@ measured on the same machine state. Each run reports the real-time factor, the m
 time split (traffic, render, perception, selector, agent, judge: in the pipelined loop
 "perception" and "render" are the main process's waits for the workers), the peak resident
 memory of the main process plus its workers, the episode's false-go frames and median
-green-start delay (:mod:`tlsim.selector.falsego`), and whether the two reports agree. ``--profile``
+green-start delay (:mod:`tlsim.selector.falsego`), the selector's accuracy by distance to the stop
+line (:data:`~tlsim.selector.stats.DISTANCE_BINS_M`), and whether the two reports agree. ``--profile``
 adds, per stage, the functions with the most own time (cProfile, sequential loop).
 
 Configurations are named by ``--backends``: ``none``, ``truth``, ``gt-boxes`` (perceptions) and
@@ -111,6 +112,7 @@ def _run(spec: EpisodeSpec, profile: bool) -> tuple[dict, str]:
         "peak_rss_workers_mb": round(worker_rss, 1),
         "false_go_frames": report["false_go_frames"],
         "green_start_delay_median_s": report["green_start_delay_median_s"],
+        "selector_accuracy_by_distance": {k: b["accuracy"] for k, b in report["selector"]["by_distance"].items()},
     }
     if profiles is not None:
         figures["profile"] = {stage: _top(p, steps) for stage, p in profiles.items()}
@@ -196,4 +198,12 @@ def summary_lines(result: dict) -> list[str]:
         tail = f", pipelined/sequential {ratio:.2f}, same report: {run['reports_identical']}" if ratio else ""
         rss = max(run[k]["peak_rss_mb"] for k in ("pipelined", "sequential") if k in run)
         lines.append(f"{run['config']:>9}: {', '.join(parts)}{tail}, peak RSS {rss:.0f} MB")
+        lines.append(f"{'':>9}  selector accuracy by distance: {_by_distance(run)}")
     return lines
+
+
+def _by_distance(run: dict) -> str:
+    """``"0-50 m 0.99, 50-100 m 0.97, ..."`` ("-" for an empty bin, or perception that is not scored)."""
+    figures = run.get("sequential") or run.get("pipelined") or {}
+    accs = figures.get("selector_accuracy_by_distance") or {}
+    return ", ".join(f"{k} m {'-' if a is None else f'{a:.3f}'}" for k, a in accs.items()) or "-"

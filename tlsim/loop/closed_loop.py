@@ -410,6 +410,9 @@ class ClosedLoop:
             self.stats.update(true_state, out.state, t_s, stop.distance_m, cause, stop.lane_id)
         elif self.sensing.scored:
             self.stats.gap()
+        if stop is not None and self.sensing.scored:
+            # The distance bins reach past SELECTOR_RANGE_M (to 200 m, binned apart): how far out it is right.
+            self.stats.update_distance(true_state, out.state, stop.distance_m)
         t3 = time.perf_counter()
         obs = self._observation(t_s, stop, true_state, out, leader)
         T["traffic"] += t1 - t0

@@ -45,7 +45,9 @@ from tlsim.scenes.schema import LocalizationNoise, Occluder
 GROUPS = ("nominal", "neighbour", "occlusion", "lighting", "localization", "edge")
 
 #: Metrics an ``expect`` entry may name (counts from the judge, plus score and completion in 0..1,
-#: and the selector's false-go frames: :mod:`tlsim.selector.falsego`).
+#: and the selector's false-go frames: :mod:`tlsim.selector.falsego`). A result's metrics also
+#: report, not for ``expect``, ``selector_accuracy``, ``green_start_delay_median_s`` and
+#: ``selector_accuracy_by_distance`` (``{"0-50": accuracy or None, ...}``, per distance bin).
 METRICS = (
     "red_violations",
     "amber_violations",

@@ -3,6 +3,8 @@
 The matrix is the closed-loop counterpart of the ViTLR paper's Table II: agents x perception
 (gt-boxes, vitlr1, vitlr3) rows, condition-group columns; each cell sums red violations (R), amber
 violations (A), correct stops (S), false stops (F) and false-go frames (G) over the cases that ran in it.
+The cases table gives each case's selector accuracy, overall (within 120 m of the stop line) and by
+distance to the stop line (:data:`~tlsim.selector.stats.DISTANCE_BINS_M`).
 All links in ``report.html`` are relative to the output folder and only name files that exist.
 """
 
@@ -15,6 +17,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from tlsim.fsutil import atomic_write_text
+from tlsim.selector.stats import DISTANCE_BIN_LABELS
 from tlsim.suite.case import GROUPS
 
 MATRIX_PERCEPTIONS = ("gt-boxes", "none", "vitlr1", "vitlr3")
@@ -103,6 +106,18 @@ def _metric(r: dict, key: str) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
 
 
+#: Header of the by-distance column: the bins' labels, one accuracy each in :func:`_by_distance`.
+BY_DISTANCE_HEADER = f"selector acc. by distance ({'/'.join(DISTANCE_BIN_LABELS)} m)"
+
+
+def _by_distance(r: dict) -> str:
+    """``"0.99/0.97/0.80/-"``: the case's selector accuracy per distance bin ("-": empty bin, or a result without them)."""
+    accs = (r.get("metrics") or {}).get("selector_accuracy_by_distance") or {}
+    if not any(accs.get(label) is not None for label in DISTANCE_BIN_LABELS):
+        return "-"
+    return "/".join("-" if accs.get(label) is None else f"{accs[label]:.2f}" for label in DISTANCE_BIN_LABELS)
+
+
 def _events(r: dict) -> list[str]:
     return [
         f"{e['kind']}@{e['t_s']:.1f}s" + (f" {e['state']}" if e.get("state") else "")
@@ -132,15 +147,17 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
         "",
         "## Cases",
         "",
-        "| case | status | score | red | amber | stops | false stops | false-go frames | selector acc. | events | why |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| case | status | score | red | amber | stops | false stops | false-go frames | selector acc. | "
+        f"{BY_DISTANCE_HEADER} | events | why |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         why = "; ".join(r.get("reasons", [])).replace("|", "/")
         lines.append(
             f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | "
             f"{_metric(r, 'amber_violations')} | {_metric(r, 'stopped_correctly')} | {_metric(r, 'false_stops')} | "
-            f"{_metric(r, 'false_go_frames')} | {_metric(r, 'selector_accuracy')} | {', '.join(_events(r))} | {why} |"
+            f"{_metric(r, 'false_go_frames')} | {_metric(r, 'selector_accuracy')} | {_by_distance(r)} | "
+            f"{', '.join(_events(r))} | {why} |"
         )
     atomic_write_text(path, "\n".join(lines) + "\n")
 
@@ -178,7 +195,8 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
         )
     parts.append(
         "</table><h2>Cases</h2><table><tr><th>thumbnail</th><th>case</th><th>outcome</th><th>score</th><th>R</th><th>A</th>"
-        "<th>S</th><th>F</th><th>G</th><th>selector accuracy</th><th>events</th><th>evidence</th></tr>"
+        f"<th>S</th><th>F</th><th>G</th><th>selector accuracy</th><th>{html.escape(BY_DISTANCE_HEADER)}</th>"
+        "<th>events</th><th>evidence</th></tr>"
     )
     for r in results:
         arts = r.get("artifacts", {})
@@ -207,7 +225,8 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
             f"{' / ' + e(str(r['backend'])) if r.get('backend') else ''} · seed {r.get('seed')} · {e(str(r.get('group')))}</small></td>"
             f"<td>{e(r['status'])}{reasons}{checks}</td><td>{_metric(r, 'score')}</td><td>{_metric(r, 'red_violations')}</td>"
             f"<td>{_metric(r, 'amber_violations')}</td><td>{_metric(r, 'stopped_correctly')}</td><td>{_metric(r, 'false_stops')}</td>"
-            f"<td>{_metric(r, 'false_go_frames')}</td><td>{_metric(r, 'selector_accuracy')}</td><td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>"
+            f"<td>{_metric(r, 'false_go_frames')}</td><td>{_metric(r, 'selector_accuracy')}</td><td>{e(_by_distance(r))}</td>"
+            f"<td><small>{e(', '.join(_events(r)))}</small></td><td>{' '.join(ev)}</td></tr>"
         )
     parts.append("</table></body></html>")
     atomic_write_text(path, "\n".join(parts) + "\n")

@@ -108,6 +108,7 @@ def _episode(case: Case, episode: EpisodeSpec) -> dict:
     acc = result.selector.get("accuracy")
     metrics["selector_accuracy"] = None if acc is None else round(float(acc), 6)
     metrics["green_start_delay_median_s"] = result.selector.get("green_start_delay_median_s")
+    metrics["selector_accuracy_by_distance"] = accuracy_by_distance(result.selector)
     loc_errors = [r.loc_error for r in result.records]
     exercised = checks.evaluate(spec, result.records, s["events"], loop.hdmap, loop.first_stop, loc_errors, ev)
     reasons = [
@@ -136,6 +137,12 @@ def _episode(case: Case, episode: EpisodeSpec) -> dict:
         "sim_s": round(result.sim_s, 3),
         "artifacts": artifacts,
     }
+
+
+def accuracy_by_distance(selector: dict) -> dict:
+    """``{"0-50": accuracy or None, ...}``: the selector's accuracy per distance bin to the stop line
+    (:data:`~tlsim.selector.stats.DISTANCE_BINS_M`); reported, not expectable (a bin may be empty)."""
+    return {label: b["accuracy"] for label, b in selector.get("by_distance", {}).items()}
 
 
 def _write_thumbnail(image: np.ndarray, path: Path) -> None:
