@@ -71,6 +71,10 @@ def test_restrict_gt_turns_the_rest_into_ignore_regions():
     # the two ranges: the 10 m and 60 m lights within 100 m (one found), nothing beyond
     assert out["by_range"]["0-100"]["n_gt"] == 3 and out["by_range"]["0-100"]["recall"] == pytest.approx(1 / 3)
     assert out["by_range"]["100-inf"]["map50"] is None
+    # the rig's 50 m bins: the 10 m light in 0-50, the two 60-70 m ones in 50-100
+    assert list(out["by_reach"]) == ["0-50", "50-100", "100-150", "150-200", "200-inf"]
+    assert out["by_reach"]["0-50"]["n_gt"] == 1 and out["by_reach"]["50-100"]["n_gt"] == 2
+    assert out["by_reach"]["50-100"]["recall"] == pytest.approx(0.5) and out["by_reach"]["150-200"]["map50"] is None
 
 
 def _random_records(seed, n_images=25, n_states=4):

@@ -189,6 +189,7 @@ def test_evaluate_cli_json_and_report(stld_root, two_models, tmp_path, capsys):
     for key in ("map50", "precision", "recall", "f1", "by_distance", "by_scenario", "n_frames", "n_images"):
         assert key in res, key
     assert set(res["by_distance"]) == {"0-20", "20-50", "50-100"}
+    assert set(res["by_reach"]) == {"0-50", "50-100", "100-150", "150-200", "200-inf"}
     assert set(res["by_scenario"]) == {"occluded", "truncated", "blurred", "small", "flicker"}
     assert res["n_frames"] == 3 and res["n_images"] == 8 and res["fps"]["torch_streaming"] > 0
     assert res["compare"]["vitlr1"]["n_frames"] == 1
@@ -230,6 +231,14 @@ def test_evaluate_cli_json_and_report(stld_root, two_models, tmp_path, capsys):
     assert len(lights) == nms_res["n_gt"] and lights[0]["clip"] and lights[0]["frame"].isdigit()
     assert sum(r["cause"] == "correct" for r in lights) == nms_res["errors"]["all"]["gt"]["correct"]
     capsys.readouterr()
+    # labels without a camera are the wide camera's; a camera the split lacks is named
+    base = ["--model", str(vitlr3), "--data", str(stld_root), "--threads", "1", "--no-fps", "--no-report"]
+    assert evaluate_cli.main(base + ["--json", str(tmp_path / "wide.json"), "--camera", "wide"]) == 0
+    assert json.loads((tmp_path / "wide.json").read_text())["n_images"] == res["n_images"]
+    capsys.readouterr()
+    assert evaluate_cli.main(base + ["--json", str(tmp_path / "tele.json"), "--camera", "tele"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no clips of camera 'tele'" in err[0] and "['wide']" in err[0]
     assert evaluate_cli.main(["--model", str(tmp_path), "--data", str(stld_root), "--json", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "config.json" in err[0] and "fix:" in err[0]

@@ -129,6 +129,7 @@ class Clip:
         conditions: per-clip conditions (night, exposure_mode, glare, ...), as in labels.json.
         frames: the frames in time order.
         image_format: ``"rgb"`` (JPEG/PNG) or ``"dtld_raw"`` (12-bit Bayer TIFF).
+        camera: the rig camera that took it (labels without the field: ``wide``).
     """
 
     clip_id: str
@@ -138,6 +139,7 @@ class Clip:
     conditions: dict
     frames: list
     image_format: str = "rgb"
+    camera: str = "wide"
 
 
 @dataclass
@@ -252,6 +254,7 @@ def read_stld_clip(folder: Path) -> Clip:
             float(data.get("fps", 15.0)),
             dict(data.get("conditions", {})),
             frames,
+            camera=str(data.get("camera", "wide")),
         )
     except (KeyError, TypeError, ValueError) as err:
         raise DatasetError(

@@ -204,6 +204,12 @@ def build_parser(
     p.add_argument("--threads", type=int, default=2, help="torch CPU threads (default 2)")
     p.add_argument("--batch", type=int, default=8, help="frames per backbone/head batch (default 8)")
     p.add_argument("--max-clips", type=int, default=0, help="evaluate only the first N clips of the split (0 = all)")
+    p.add_argument(
+        "--camera",
+        default=None,
+        metavar="NAME",
+        help="evaluate only the clips of this rig camera (wide, tele; default every clip of the split)",
+    )
     p.add_argument("--min-visibility", type=float, default=None, help="override the model's target policy visibility")
     p.add_argument(
         "--nms-iou",
@@ -261,6 +267,14 @@ def run(args: argparse.Namespace, evaluator: Evaluator = torch_evaluator) -> int
             raise TlsimError(f"--threads {args.threads} is not positive", "pass --threads 1 or more")
         torch.set_num_threads(args.threads)
         clips = read_clips(args.data, args.split, args.data_format)
+        if args.camera is not None:
+            cameras = sorted({c.camera for c in clips})
+            clips = [c for c in clips if c.camera == args.camera]
+            if not clips:
+                raise TlsimError(
+                    f"split '{args.split}' of {args.data} has no clips of camera '{args.camera}' (it has {cameras})",
+                    "render the dataset with --cameras rig, or pass one of its cameras",
+                )
         if args.max_clips:
             clips = clips[: args.max_clips]
         if not clips:

@@ -255,13 +255,22 @@ DISTANCE_BINS = {"0-20": (0.0, 20.0), "20-50": (20.0, 50.0), "50-100": (50.0, 10
 # The paper analyses lights up to 100 m; the overall figure also holds the farther ones (at
 # 640 px wide a head past 100 m is 1-3 px across), so the report splits the two ranges too.
 RANGE_BINS = {"0-100": (0.0, 100.0), "100-inf": (100.0, float("inf"))}
+# The far-light bins of the camera rig (a telephoto resolves heads out to 200 m and beyond).
+REACH_BINS = {
+    "0-50": (0.0, 50.0),
+    "50-100": (50.0, 100.0),
+    "100-150": (100.0, 150.0),
+    "150-200": (150.0, 200.0),
+    "200-inf": (200.0, float("inf")),
+}
 SCENARIOS = ("occluded", "truncated", "blurred", "small", "flicker")
 
 
 def distance_subsets(records: Sequence[ImageRecord]):
     """``(group, bin, records)`` for each bin of :data:`DISTANCE_BINS` (group ``by_distance``)
-    and :data:`RANGE_BINS` (``by_range``), the records restricted to the lights in the bin."""
-    for group, bins in (("by_distance", DISTANCE_BINS), ("by_range", RANGE_BINS)):
+    :data:`RANGE_BINS` (``by_range``) and :data:`REACH_BINS` (``by_reach``), the records
+    restricted to the lights in the bin."""
+    for group, bins in (("by_distance", DISTANCE_BINS), ("by_range", RANGE_BINS), ("by_reach", REACH_BINS)):
         for name, (lo, hi) in bins.items():
 
             def in_bin(r, lo=lo, hi=hi):
@@ -275,11 +284,12 @@ def breakdowns(records: Sequence[ImageRecord], num_states: int, state_names: Seq
     """Metrics by distance bin, by scenario flag and by image condition.
 
     Returns ``{"by_distance": {"0-20", "20-50", "50-100"}, "by_range": {"0-100", "100-inf"},
+    "by_reach": {"0-50", "50-100", "100-150", "150-200", "200-inf"},
     "by_scenario": {"occluded", "truncated", "blurred", "small", "flicker"}, "by_condition":
     {...}}``, each value an :func:`evaluate` dict (None-valued metrics where the subset is empty).
     """
     ev = lambda recs: evaluate(recs, num_states, state_names=state_names)  # noqa: E731
-    out = {"by_distance": {}, "by_range": {}, "by_scenario": {}, "by_condition": {}}
+    out = {"by_distance": {}, "by_range": {}, "by_reach": {}, "by_scenario": {}, "by_condition": {}}
     for group, name, recs in distance_subsets(records):
         out[group][name] = ev(recs)
     for flag in SCENARIOS:

@@ -56,6 +56,7 @@ def to_json(res: dict, name: str, split: str, fps: dict | None) -> dict:
         "ap": res["ap"],
         "by_distance": {k: _summary(v) for k, v in res["by_distance"].items()},
         "by_range": {k: _summary(v) for k, v in res["by_range"].items()},
+        "by_reach": {k: _summary(v) for k, v in res["by_reach"].items()},
         "by_scenario": {k: _summary(v) for k, v in res["by_scenario"].items()},
         "by_condition": {k: _summary(v) for k, v in res["by_condition"].items()},
         "n_frames": res["n_frames"],
@@ -90,6 +91,7 @@ def markdown(results: dict[str, dict]) -> str:
     for title, key in (
         ("Target distance [m]", "by_distance"),
         ("Range [m]", "by_range"),
+        ("Reach [m]", "by_reach"),
         ("Complex scenarios", "by_scenario"),
         ("Conditions", "by_condition"),
     ):
