@@ -93,6 +93,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--renderer", default="auto", choices=["auto", "egl", "tiny"])
     parser.add_argument("--no-video", action="store_true", help="skip episode.mp4 (faster)")
     parser.add_argument(
+        "--cameras",
+        default="wide",
+        metavar="RIG",
+        help="wide (the one 40 deg camera, default), rig (wide + 16 deg telephoto; the HD map picks "
+        "one per frame), or a list such as wide,tele",
+    )
+    parser.add_argument(
         "--sequential",
         action="store_true",
         help="render and recognise in this process, one stage after the other (default: in worker "
@@ -148,8 +155,23 @@ def spec_from_args(args: argparse.Namespace) -> EpisodeSpec:
         renderer=args.renderer,
         npu=NpuSettings(chip=args.npu, policy=args.npu_policy, latency_s=args.npu_latency),
         pipeline="off" if args.sequential else "auto",
+        cameras=args.cameras,
         outputs=Outputs(folder=args.out, video=not args.no_video, progress_bar=True),
     )
+
+
+def _distance_rows(report: dict) -> list[tuple]:
+    bins = (report.get("selector") or {}).get("by_distance") or {}
+    cells = ["-" if b["accuracy"] is None else f"{b['accuracy']:.2f}" for b in bins.values()]
+    return [(f"selector by distance ({'/'.join(bins)} m)", " / ".join(cells))] if bins else []
+
+
+def _rig_rows(report: dict) -> list[tuple]:
+    rig = report.get("rig")
+    if not rig:
+        return []
+    frames = ", ".join(f"{k} {v}" for k, v in rig["frames_by_camera"].items())
+    return [("camera frames", f"{frames} ({rig['switches']} switches)")]
 
 
 def summary_table(report: dict) -> str:
@@ -165,6 +187,8 @@ def summary_table(report: dict) -> str:
         ("selector accuracy", "-" if report["selector_accuracy"] is None else f"{report['selector_accuracy']:.3f}"),
         ("false-go frames", report["false_go_frames"]),
         ("green-start delay", _seconds(report["green_start_delay_median_s"])),
+        *_distance_rows(report),
+        *_rig_rows(report),
         ("simulated s", f"{report['sim_s']:.1f}"),
         ("wall s", f"{report['wall_s']:.1f}"),
         ("real-time factor", f"{report['realtime_factor']:.2f}"),

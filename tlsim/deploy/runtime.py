@@ -104,6 +104,23 @@ class StreamingVitlr:
         self._buffer.clear()
         self._letterbox = None
 
+    @property
+    def history_frames(self) -> int:
+        """Frames before the current one that the head reads (the cache's span less one)."""
+        return self._span - 1
+
+    def prime(self, images) -> None:
+        """Start afresh from ``images`` (oldest first): their features fill the cache, with no head pass.
+
+        A camera switch does this with the new camera's last frames, so that the next
+        :meth:`push` reads a full window of that camera: one full multi-frame pass.
+        """
+        self.reset()
+        for image in list(images)[-self.history_frames :] if self.history_frames else []:
+            letterbox, feats = self.encode(image)
+            self._letterbox = letterbox
+            self._buffer.append(feats)
+
     def window(self) -> list[np.ndarray]:
         """The n cached feature maps the head reads now, oldest first."""
         buf = list(self._buffer)

@@ -16,14 +16,15 @@ from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.routes import auto_ego_route
 from tlsim.loop.closed_loop import ClosedLoop, EpisodeWorld
 from tlsim.loop.names import VITLR_MODELS, uses_camera
+from tlsim.loop.rig_sensing import RigSensing
 from tlsim.loop.scene_ref import load_scene_ref
 from tlsim.loop.sensing import CameraSensing, ErrorModelSensing, NoSensing, Sensing
 from tlsim.loop.spec import EpisodeSpec
 from tlsim.loop.workers import WORKER_THREADS, RecognizerRecipe, WorkerPool
 from tlsim.planning import load_agent
 from tlsim.recognition.noise_model import NoisyOracle, NoisyOracleParams, TrueState
-from tlsim.render.camera import Camera
 from tlsim.render.presets import load_conditions
+from tlsim.render.rig import Rig
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.schema import Conditions, EgoRoute
 
@@ -130,8 +131,10 @@ def build(
     if agent is None:
         agent = load_agent(spec.agent, **spec.agent_args) if spec.agent is not None else ExternalAgent()
     frames = uses_camera(spec.perception) or bool(spec.frames)
+    rig = spec.rig
     workers = None
-    if spec.pipeline == "on" or (spec.pipeline == "auto" and frames):
+    # The worker processes render one camera: a rig renders and recognises here.
+    if len(rig) == 1 and (spec.pipeline == "on" or (spec.pipeline == "auto" and frames)):
         remote = recognizer is None and in_worker(spec.perception)
         recipe = RecognizerRecipe.from_spec(spec, threads=WORKER_THREADS) if remote else None
         workers = res.workers(recipe, progress)
@@ -139,7 +142,7 @@ def build(
             recognizer = workers.recognizer
     if recognizer is None and uses_camera(spec.perception):
         recognizer = res.recognizer(spec, progress)
-    sensing = make_sensing(spec, recognizer)
+    sensing = make_sensing(spec, recognizer, rig)
     world = EpisodeWorld(
         scene=scene,
         hdmap=hdmap,
@@ -148,7 +151,8 @@ def build(
         seed=spec.seed,
         duration_s=spec.duration_s if spec.duration_s is not None else scene.spec.duration_s,
         renderer=spec.renderer,
-        camera=Camera(),
+        camera=rig.cameras[0].camera,
+        rig=rig,
         frames=frames,
         removed_signals=frozenset(spec.removed_signals),
     )
@@ -214,8 +218,9 @@ def make_recognizer_for(spec: EpisodeSpec, progress: Optional[Callable[[str], No
     return RecognizerRecipe.from_spec(spec).make(progress)
 
 
-def make_sensing(spec: EpisodeSpec, recognizer=None) -> Sensing:
-    """The sensing for ``spec.perception``; camera perceptions need ``recognizer``."""
+def make_sensing(spec: EpisodeSpec, recognizer=None, rig: Optional[Rig] = None) -> Sensing:
+    """The sensing for ``spec.perception``; camera perceptions need ``recognizer``; a ``rig`` of
+    two or more cameras reads the one the HD map picks (:class:`~tlsim.loop.rig_sensing.RigSensing`)."""
     name = spec.perception
     if name == "none":
         return NoSensing()
@@ -227,4 +232,7 @@ def make_sensing(spec: EpisodeSpec, recognizer=None) -> Sensing:
     # A recognizer with an NPU timing model (ViTLR), or any recognizer given an NPU latency, answers
     # late; others (gt-boxes) at once.
     timed = callable(getattr(recognizer, "npu_latency_s", None)) or spec.npu.latency_s is not None
-    return CameraSensing(recognizer, spec.npu.pipeline() if timed else None, name=name)
+    pipeline = spec.npu.pipeline() if timed else None
+    if rig is not None and len(rig) > 1:
+        return RigSensing(recognizer, rig, pipeline, name=name)
+    return CameraSensing(recognizer, pipeline, name=name)

@@ -32,11 +32,14 @@ from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.hdmap.model import NextStop
 from tlsim.judge import Judge, JudgeSample
 from tlsim.loop.frames import LocalFrames, PendingFrame, materialize
+from tlsim.loop.records import EpisodeResult, StepRecord
 from tlsim.loop.sensing import Moment, Sensing
 from tlsim.loop.workers import WorkerError
 from tlsim.planning.interface import Observation, checked_action
 from tlsim.render.camera import Camera, Pose
+from tlsim.render.multicam import RigRenderer
 from tlsim.render.renderer import Frame, Renderer
+from tlsim.render.rig import Rig, wide_rig
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.schema import Conditions, EgoRoute
 from tlsim.selector import EgoLaneSelector, SelectorConfig, SelectorOutput, SelectorStats
@@ -69,7 +72,9 @@ class EpisodeWorld:
         seed: drives SUMO, rendering, sensor noise and localization.
         duration_s: episode length after the ego departs [s].
         renderer: ``auto``, ``egl`` or ``tiny``.
-        camera: the ego camera model (shared by the ground truth and the selector).
+        camera: the ego camera model (shared by the ground truth and the selector); with a rig,
+            its first camera's.
+        rig: the cameras (two or more: each renders every step and the HD map picks one).
         frames: render camera frames.
         removed_signals: traffic lights whose heads the selector's map lacks (the world still
             shows them and the judge still scores them).
@@ -83,45 +88,9 @@ class EpisodeWorld:
     duration_s: float
     renderer: str = "auto"
     camera: Camera = field(default_factory=Camera)
+    rig: Rig = field(default_factory=wide_rig)
     frames: bool = False
     removed_signals: frozenset = frozenset()
-
-
-@dataclass
-class StepRecord:
-    """What one step produced (for reports, video and profile plots)."""
-
-    t_s: float
-    x_m: float
-    y_m: float
-    yaw_rad: float
-    speed_mps: float
-    accel_mps2: float
-    stop_distance_m: Optional[float]
-    true_state: Optional[SignalState]
-    selected: SelectorOutput
-    frame: Optional[Frame] = None
-    vehicles: Optional[list] = None
-    tls_states: Optional[dict] = None
-    detections: list = field(default_factory=list)
-    events: list = field(default_factory=list)
-    timings: dict = field(default_factory=dict)
-    #: The localization estimate's error this step: longitudinal [m], lateral [m], yaw [rad], pitch [rad].
-    loc_error: Optional[np.ndarray] = None
-
-
-@dataclass
-class EpisodeResult:
-    scene: str
-    seed: int
-    agent: str
-    perception: str
-    summary: dict
-    selector: dict
-    sim_s: float
-    wall_s: float
-    records: list = field(default_factory=list)
-    timings: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -139,6 +108,8 @@ class _Pending:
     frame: Optional[Frame]
     detections: list
     loc_error: np.ndarray
+    camera: Optional[str] = None
+    views: Optional[dict] = None
 
 
 class ClosedLoop:
@@ -238,8 +209,12 @@ class ClosedLoop:
         self.end_t = s.time_s + w.duration_s
         self._dt = s.step_length_s
 
-    def _renderer(self) -> Renderer:
+    def _renderer(self):
         w = self.world
+        if len(w.rig) > 1:
+            return RigRenderer(
+                w.hdmap, w.conditions, w.scene.spec.occluders, rig=w.rig, seed=w.seed, renderer=w.renderer
+            )
         return Renderer(
             w.hdmap, w.conditions, w.scene.spec.occluders, seed=w.seed, renderer=w.renderer, camera=w.camera
         )
@@ -391,22 +366,27 @@ class ClosedLoop:
         stop = self.governing()
         cx, cy = ego.center_xy
         pose = Pose(cx, cy, 0.0, ego.yaw_rad)
-        frame = None
+        frame = views = None
         if self.frames is not None:
             relevant = [h.id for h in stop.heads] if stop is not None else []
             frame = self.frames.capture(vehicles, (cx, cy), pose, t_s, tls, ego.speed_mps, relevant)
+            if isinstance(frame, dict):  # a rig: every camera's frame
+                views, frame = frame, next(iter(frame.values()))
         t2 = time.perf_counter()
         est = self.localizer.estimate(pose, self._dt)
         heads = list(stop.heads) if stop is not None else []
         nearby = self.hdmap.heads_within(cx, cy, NEARBY_HEADS_M) if heads else []
         true_state = None if stop is None else SignalState.from_sumo(tls[stop.link.tls_id][stop.link.index])
-        sensed = self.sensing.sense(Moment(t_s, frame, stop, true_state, est, heads, nearby))
+        sensed = self.sensing.sense(Moment(t_s, frame, stop, true_state, est, heads, nearby, views))
+        if views is not None and sensed.camera is not None:
+            frame = views[sensed.camera]  # the record and the video show the camera read
         out = sensed.output
         if stop is not None and self.sensing.scored and stop.distance_m <= SELECTOR_RANGE_M:
             # Beyond SELECTOR_RANGE_M the heads are too small for any camera: not scored.
             cause = None
             if is_false_go(true_state, out.state):
-                cause = false_go_cause(out, self.world.camera, pose, heads, nearby)
+                camera = self.world.rig[sensed.camera].camera if sensed.camera else self.world.camera
+                cause = false_go_cause(out, camera, pose, heads, nearby)
             self.stats.update(true_state, out.state, t_s, stop.distance_m, cause, stop.lane_id)
         elif self.sensing.scored:
             self.stats.gap()
@@ -431,6 +411,8 @@ class ClosedLoop:
             frame,
             sensed.detections,
             np.array(self.localizer.last_error, dtype=float),
+            sensed.camera if views is not None else None,
+            views,
         )
         self._last_frame = frame
         return obs
@@ -510,6 +492,8 @@ class ClosedLoop:
             p.detections,
             events,
             loc_error=p.loc_error,
+            camera=p.camera,
+            views=p.views,
         )
         self.records.append(rec)
         return rec
@@ -533,7 +517,7 @@ class ClosedLoop:
         if progress is not None:
             progress(rec)
         if not self.keep_frames:  # frames are large: the caller streams them (e.g. to video)
-            rec.frame, rec.vehicles = None, None
+            rec.frame, rec.vehicles, rec.views = None, None, None
 
     def run(self, progress: Optional[Callable[[StepRecord], None]] = None) -> EpisodeResult:
         """Reset (unless just reset), run to the end, close; returns the result.

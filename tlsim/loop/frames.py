@@ -129,7 +129,8 @@ class LocalFrames:
         ego_speed_mps: float,
         relevant_heads: list,
     ) -> Frame:
-        """Mirror ``vehicles`` and render the frame at ``t_s`` [s] from ``pose`` (see :meth:`Renderer.capture`)."""
+        """Mirror ``vehicles`` and render the frame at ``t_s`` [s] from ``pose`` (see :meth:`Renderer.capture`;
+        a rig's :class:`~tlsim.render.multicam.RigRenderer` gives every camera's frame by name)."""
         self.renderer.sync(vehicles, around_xy=around_xy)
         return self.renderer.capture(pose, t_s, tls_states, ego_speed_mps, relevant_heads)
 

@@ -13,10 +13,12 @@ import sys
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
+import cv2
 import numpy as np
 
 from tlsim.fsutil import atomic_write_text
 from tlsim.loop.closed_loop import ClosedLoop, EpisodeResult, StepRecord
+from tlsim.loop.frames import materialize
 from tlsim.loop.names import uses_backend
 from tlsim.loop.spec import EpisodeSpec, Outputs
 from tlsim.viz.overlay import PANEL_W, VideoWriter, camera_overlay, topdown_panel
@@ -40,9 +42,35 @@ def topdown_view(hdmap, rec: StepRecord, height: int, traffic: bool = True) -> n
 
 
 def compose_frame(hdmap, rec: StepRecord, image: Optional[np.ndarray] = None) -> np.ndarray:
-    """One BGR video frame: the camera view beside the top-down panel."""
+    """One BGR video frame: the camera view beside the top-down panel.
+
+    With a camera rig, the camera read this step fills the view (its name under the header) and
+    the others are small insets in its top-right corner.
+    """
     cam = camera_view(rec, image)
+    if rec.views and len(rec.views) > 1 and image is None:
+        cam = rig_insets(cam, rec)
     return np.hstack([cam, topdown_view(hdmap, rec, cam.shape[0])])
+
+
+def rig_insets(view: np.ndarray, rec: StepRecord, scale: float = 0.25) -> np.ndarray:
+    """``view`` with the other rig cameras' frames as labelled insets, and the read camera named."""
+    out = view.copy()
+    h, w = out.shape[:2]
+    x1, y = w - 4, 26
+    for name, frame in rec.views.items():
+        if name == rec.camera:
+            continue
+        img = cv2.cvtColor(materialize(frame).image, cv2.COLOR_RGB2BGR)
+        small = cv2.resize(img, (int(w * scale), int(h * scale)), interpolation=cv2.INTER_AREA)
+        sh, sw = small.shape[:2]
+        out[y : y + sh, x1 - sw : x1] = small
+        cv2.rectangle(out, (x1 - sw - 1, y - 1), (x1, y + sh), (200, 200, 200), 1)
+        cv2.putText(out, name, (x1 - sw + 3, y + 13), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA)
+        y += sh + 4
+    label = f"camera: {rec.camera} (selected by the map)"
+    cv2.putText(out, label, (6, 40), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    return out
 
 
 class Recorder:
@@ -156,6 +184,9 @@ def episode_report(spec: EpisodeSpec, result: EpisodeResult, loop: ClosedLoop) -
     npu = loop.npu_report()
     if npu is not None:
         report["npu"] = npu
+    rig = getattr(loop.sensing, "rig_report", None)
+    if callable(rig):
+        report["rig"] = rig()
     return report
 
 

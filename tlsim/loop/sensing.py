@@ -45,6 +45,7 @@ class Moment:
         est_pose: the localization estimate of the ego pose.
         heads: the heads that govern the ego's stop line, as the map has them.
         nearby: every mapped head within 400 m (detections nearer to other heads are not taken).
+        views: with a camera rig, every camera's frame by name (``frame`` is the first camera's).
     """
 
     t_s: float
@@ -54,6 +55,7 @@ class Moment:
     est_pose: Pose
     heads: list
     nearby: list
+    views: Optional[dict] = None
 
 
 @dataclass(frozen=True)
@@ -64,11 +66,13 @@ class Sensed:
         output: the selector's output (state, confidence, age...).
         detections: the detections it was chosen from (empty without a camera).
         recognize_s: wall time spent in the recognizer [s] (the rest of sensing counts as selection).
+        camera: the rig camera whose frame the output was read from (``None``: the one camera).
     """
 
     output: SelectorOutput
     detections: list = field(default_factory=list)
     recognize_s: float = 0.0
+    camera: Optional[str] = None
 
 
 class Sensing(Protocol):
@@ -116,29 +120,34 @@ class CameraSensing:
         self.selector: Optional[EgoLaneSelector] = None
         self._last_out: Optional[SelectorOutput] = None
         self._last_dets: list = []
+        self._last_camera: Optional[str] = None
 
     def reset(self, seed: int, selector: EgoLaneSelector) -> None:
         self.selector = selector
         self.recognizer.reset()
         if self.pipeline is not None:
             self.pipeline.reset()
-        self._last_out, self._last_dets = None, []
+        self._last_out, self._last_dets, self._last_camera = None, [], None
 
     def sense(self, m: Moment) -> Sensed:
+        return self._sense(m, m.frame, None, None)
+
+    def _sense(self, m: Moment, frame, camera, camera_name: Optional[str]) -> Sensed:
+        """Recognise ``frame`` (taken by ``camera``, ``None``: the selector's) and select."""
         t0 = time.perf_counter()
         if self.pipeline is None:
-            detections = self.recognizer.infer(m.frame)
+            detections = self.recognizer.infer(frame)
             t1 = time.perf_counter()
-            out = self.selector.select(detections, m.heads, m.est_pose, m.t_s, other_heads=m.nearby)
-            return Sensed(out, detections, t1 - t0)
-        self.pipeline.submit(m.t_s, m.frame, (m.est_pose, m.heads, m.nearby))
+            out = self.selector.select(detections, m.heads, m.est_pose, m.t_s, other_heads=m.nearby, camera=camera)
+            return Sensed(out, detections, t1 - t0, camera_name)
+        self.pipeline.submit(m.t_s, frame, (m.est_pose, m.heads, m.nearby, camera, camera_name))
         ready = self.pipeline.poll(m.t_s)
         t1 = time.perf_counter()
-        out, detections = self._last_out, self._last_dets
+        out, detections, name = self._last_out, self._last_dets, self._last_camera
         for res in ready:
-            est, heads, nearby = res.context
+            est, heads, nearby, cam, name = res.context
             detections = res.detections
-            out = self.selector.select(detections, heads, est, res.t_capture_s, other_heads=nearby)
+            out = self.selector.select(detections, heads, est, res.t_capture_s, other_heads=nearby, camera=cam)
         age = self.selector.arbiter.age_s(m.t_s)
         if out is None:
             out = SelectorOutput(SignalState.UNKNOWN, 0.0, float("inf"), None, None, ())
@@ -147,8 +156,8 @@ class CameraSensing:
             out = replace(out, age_s=age, raw_state=None, chosen=None)
         else:
             out = replace(out, age_s=age)
-        self._last_out, self._last_dets = out, detections
-        return Sensed(out, detections, t1 - t0)
+        self._last_out, self._last_dets, self._last_camera = out, detections, name
+        return Sensed(out, detections, t1 - t0, name)
 
     def npu_report(self) -> Optional[dict]:
         """The pipeline's timing and frame counts, or ``None`` without a pipeline."""

@@ -15,6 +15,7 @@ from typing import Any, Mapping, Optional
 from tlsim.errors import ConfigError
 from tlsim.loop.names import BACKENDS, PERCEPTIONS, is_plugin
 from tlsim.recognition.pipeline import POLICIES, PipelineConfig
+from tlsim.render.rig import Rig, parse_cameras
 from tlsim.scenes.schema import LocalizationNoise, Occluder
 
 RENDERERS = ("auto", "egl", "tiny")
@@ -115,7 +116,11 @@ class EpisodeSpec:
         frames: render camera frames even when the perception needs none (``None``: when it does).
         pipeline: ``auto`` (render, and run ViTLR, in worker processes whenever frames are
             rendered), ``on`` or ``off`` (one process, one stage after the other). Both give the
-            same result (:mod:`tlsim.loop.workers`).
+            same result (:mod:`tlsim.loop.workers`). A rig of two or more cameras runs in one
+            process (``auto`` is then ``off``).
+        cameras: the camera rig (:func:`tlsim.render.rig.parse_cameras`): ``wide`` (the one 40
+            deg camera), ``rig`` (wide + 16 deg telephoto, the HD map picking one per frame), a
+            list of camera names, or cameras of one's own.
         outputs: what the recorder writes.
     """
 
@@ -142,7 +147,13 @@ class EpisodeSpec:
     traffic_scale: Optional[float] = None
     frames: Optional[bool] = None
     pipeline: str = "auto"
+    cameras: Any = "wide"
     outputs: Outputs = field(default_factory=Outputs)
+
+    @property
+    def rig(self) -> Rig:
+        """The parsed camera rig."""
+        return parse_cameras(self.cameras, "episode spec: cameras")
 
     def __post_init__(self) -> None:
         # Frozen all the way down: the agent's arguments cannot change under a built loop.
@@ -151,6 +162,8 @@ class EpisodeSpec:
         object.__setattr__(self, "removed_signals", tuple(self.removed_signals))
         object.__setattr__(self, "occluders", tuple(self.occluders))
         object.__setattr__(self, "extra_routes", tuple(str(p) for p in self.extra_routes))
+        if isinstance(self.cameras, list):
+            object.__setattr__(self, "cameras", tuple(self.cameras))
         self._validate()
 
     def _validate(self) -> None:
@@ -187,6 +200,9 @@ class EpisodeSpec:
                 f"conditions {self.conditions!r} is not a preset name or a YAML path",
                 "pass e.g. night, or a .yaml file",
             )
+        rig = parse_cameras(self.cameras, "episode spec: cameras")
+        if len(rig) > 1 and self.pipeline == "on":
+            bad("pipeline 'on' with a camera rig", "a rig runs in one process: use pipeline off or auto")
         for name in ("npu", "ego", "outputs"):
             expected = {"npu": NpuSettings, "ego": EgoOverride, "outputs": Outputs}[name]
             if not isinstance(getattr(self, name), expected):

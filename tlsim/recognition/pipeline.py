@@ -91,11 +91,21 @@ class NpuPipeline:
 
     def _start(self, t_arrive: float, frame, context) -> None:
         start = max(t_arrive, self._busy_until)
-        self._busy_until = start + self.latency_s
+        self._busy_until = start + self._frame_latency_s(frame)
         infer_async = getattr(self.recognizer, "infer_async", None)
         dets = infer_async(frame) if infer_async is not None else self.recognizer.infer(frame)
         self.processed += 1
         self._in_flight.append(Result(t_arrive - self.config.capture_delay_s, self._busy_until, dets, context))
+
+    def _frame_latency_s(self, frame) -> float:
+        """This frame's NPU time [s]: the recognizer may charge a frame more (a camera switch runs
+        the full multi-frame pass, :meth:`~tlsim.loop.rig_sensing.RigRecognizer.frame_latency_s`),
+        unless the configuration fixes the latency."""
+        charge = getattr(self.recognizer, "frame_latency_s", None)
+        if self.config.npu_latency_s is not None or charge is None:
+            return self.latency_s
+        own = charge(frame, self.config.chip)
+        return self.latency_s if own is None else float(own)
 
     def submit(self, t_capture_s: float, frame, context=None) -> None:
         """A frame captured at ``t_capture_s`` [s], with what the selector needs of that moment."""

@@ -17,6 +17,7 @@ fits that file: :mod:`tlsim.vitlr.calibrate` on this recognizer's detections (an
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import sys
@@ -89,6 +90,21 @@ class VitlrRecognizer:
     def reset(self) -> None:
         self.stream.reset()
 
+    def for_camera(self) -> "VitlrRecognizer":
+        """Another stream of this recognizer, on the same backend (one per camera of a rig)."""
+        other = copy.copy(self)
+        other.stream = StreamingVitlr(self.backend, self.cfg, score_threshold=self.score_threshold)
+        return other
+
+    @property
+    def history_frames(self) -> int:
+        """Frames before the current one the model reads (a camera switch primes them)."""
+        return self.stream.history_frames
+
+    def prime(self, frames) -> None:
+        """Fill the history from ``frames`` (oldest first) without detecting: see :meth:`StreamingVitlr.prime`."""
+        self.stream.prime([f.image for f in frames])
+
     def infer_image(self, image) -> list[Detection]:
         """Detections for one (H, W, 3) uint8 RGB image, streamed after the previous ones."""
         return self._detections(self.stream.push(image))
@@ -113,10 +129,12 @@ class VitlrRecognizer:
             for box, s, score in zip(dets.boxes, dets.states, scores)
         ]
 
-    def npu_latency_s(self, chip: str = "rv1126") -> float:
-        """The NPU timing model's per-frame (streaming) latency of this model on ``chip`` [s]."""
+    def npu_latency_s(self, chip: str = "rv1126", streaming: bool = True) -> float:
+        """The NPU timing model's per-frame latency of this model on ``chip`` [s]: streaming (one
+        backbone pass and the head), or the full multi-frame pass (``streaming=False``)."""
         quant = read_quant(self.model_dir)  # the deployed build's float16 layers cost more
-        return npu.estimate(ensure_onnx(self._model, self.model_dir), self.cfg.frames, chip, quant=quant)["ms"] / 1e3
+        onnx_dir = ensure_onnx(self._model, self.model_dir)
+        return npu.estimate(onnx_dir, self.cfg.frames, chip, streaming=streaming, quant=quant)["ms"] / 1e3
 
 
 _STATE_OF = {

@@ -127,16 +127,18 @@ class EgoLaneSelector:
     def reset(self) -> None:
         self.arbiter.reset()
 
-    def project(self, heads: Sequence[SignalHead], est_pose: Pose) -> list[Projection]:
-        """Crosses and circles of ``heads`` seen from ``est_pose`` (heads behind the camera are dropped)."""
+    def project(self, heads: Sequence[SignalHead], est_pose: Pose, camera: Optional[Camera] = None) -> list[Projection]:
+        """Crosses and circles of ``heads`` seen from ``est_pose`` through ``camera`` (default: the
+        selector's; a rig's frame is read through the camera that took it). Heads behind it are dropped."""
         if not heads:
             return []
-        k = self.camera.intrinsics
+        camera = camera if camera is not None else self.camera
+        k = camera.intrinsics
         f = k.fx
         s_long, s_lat, s_yaw, s_pitch = self.sigma
         centers = np.array([h.position for h in heads], dtype=float)
-        uv, depth, front = self.camera.project(centers, est_pose)
-        cam_pts = self.camera.world_to_camera(centers, est_pose)
+        uv, depth, front = camera.project(centers, est_pose)
+        cam_pts = camera.world_to_camera(centers, est_pose)
         out = []
         for head, p_uv, z, ok, pc in zip(heads, uv, depth, front, cam_pts):
             if not ok or z < 1.0:
@@ -157,17 +159,22 @@ class EgoLaneSelector:
         est_pose: Pose,
         t_s: float,
         other_heads: Sequence[SignalHead] = (),
+        camera: Optional[Camera] = None,
     ) -> SelectorOutput:
         """The ego-lane state at ``t_s`` from this frame's detections.
 
         Args:
             heads: the heads that govern the ego's next stop line.
             other_heads: other mapped heads in view; detections nearer to them are not taken.
+            camera: the camera that took the frame (default: the selector's).
         """
-        projections = self.project(heads, est_pose)
+        camera = camera if camera is not None else self.camera
+        projections = self.project(heads, est_pose, camera)
         governing = {h.id for h in heads}
-        cam = self.camera.camera_position_world(est_pose)
-        others = self.project([h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose)
+        cam = camera.camera_position_world(est_pose)
+        others = self.project(
+            [h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose, camera
+        )
         chosen, crowd = self._match(detections, projections, others)
         raw = chosen.state if chosen is not None else None
         # Depth of the nearest governing head in front; None when none is (close to the line).
