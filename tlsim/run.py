@@ -100,6 +100,13 @@ def build_parser() -> argparse.ArgumentParser:
         "one per frame), or a list such as wide,tele",
     )
     parser.add_argument(
+        "--camera-mode",
+        default="select",
+        choices=["select", "both"],
+        help="with a rig: select (the HD map picks one camera per frame, default) or both (ViTLR on "
+        "every camera, one reading kept per frame; the NPU must keep up with all the streams)",
+    )
+    parser.add_argument(
         "--sequential",
         action="store_true",
         help="render and recognise in this process, one stage after the other (default: in worker "
@@ -156,6 +163,7 @@ def spec_from_args(args: argparse.Namespace) -> EpisodeSpec:
         npu=NpuSettings(chip=args.npu, policy=args.npu_policy, latency_s=args.npu_latency),
         pipeline="off" if args.sequential else "auto",
         cameras=args.cameras,
+        camera_mode=args.camera_mode,
         outputs=Outputs(folder=args.out, video=not args.no_video, progress_bar=True),
     )
 
@@ -171,6 +179,8 @@ def _rig_rows(report: dict) -> list[tuple]:
     if not rig:
         return []
     frames = ", ".join(f"{k} {v}" for k, v in rig["frames_by_camera"].items())
+    if rig.get("mode") == "both":
+        return [("readings kept", f"{frames} (NPU {rig['npu_fps']} frames/s)")]
     return [("camera frames", f"{frames} ({rig['switches']} switches)")]
 
 

@@ -4,14 +4,16 @@ camera near the line."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+import pytest
 
 from tlsim.loop import EgoOverride, EpisodeSpec, Outputs, build
 from tlsim.loop.rig_sensing import RigRecognizer
 from tlsim.recognition.pipeline import NpuPipeline, PipelineConfig
 from tlsim.render.rig import default_rig
+from tlsim.selector.camera_select import NpuBudgetError
 
 
 @dataclass
@@ -113,3 +115,21 @@ def test_a_rig_episode_reads_tele_far_out_and_wide_near_the_line_and_repeats():
     again_loop, again = _rig_episode()
     assert again.summary == result.summary and again.selector == result.selector
     assert again_loop.sensing.rig_report() == rig
+
+
+def test_camera_mode_both_keeps_one_reading_per_frame_and_checks_the_npu_budget():
+    spec = EpisodeSpec(
+        scene="cross4",
+        perception="gt-boxes",
+        cameras="rig",
+        camera_mode="both",
+        duration_s=4.0,
+        ego=EgoOverride(depart_pos_m=100.0),
+        outputs=Outputs(video=False, report=False, profile=False),
+    )
+    loop = build(spec)
+    result = loop.run()
+    kept = loop.sensing.rig_report()["frames_by_camera"]
+    assert sum(kept.values()) == len(result.records) and kept["tele"] > 0  # far out the telephoto's box wins
+    with pytest.raises(NpuBudgetError, match="vitlr5"):
+        build(replace(spec, perception="vitlr5", backend="int8"))

@@ -73,3 +73,35 @@ def test_margin_counts_the_whole_housing():
     centre = head(150.0, 0.0, 1.4 + 0.02 * 150.0)  # on the optical axis (the mount pitches up 0.02 rad)
     box_h = k.fy * centre.height_m / 150.0
     assert head_margin_px(tele, centre, EGO) == pytest.approx(0.5 * (k.height_px - box_h), abs=1.0)
+
+
+def _reading(score=None, border=50.0):
+    from tlsim.recognition.base import Detection
+    from tlsim.selector.ego_lane import Reading
+    from tlsim.signals import SignalState
+
+    chosen = None if score is None else Detection((10.0, 10.0, 14.0, 22.0), SignalState.RED, score)
+    return Reading(chosen, 0, (), 100.0, None if chosen is None else border)
+
+
+def test_fusion_follows_autowares_rule():
+    from tlsim.selector.camera_select import fuse
+
+    # a known state beats unknown, whatever the scores
+    assert fuse({"wide": _reading(), "tele": _reading(0.3)})[0] == "tele"
+    # a box clear of the border beats a truncated one with a higher score
+    assert fuse({"wide": _reading(0.5, border=20.0), "tele": _reading(0.9, border=2.0)})[0] == "wide"
+    # then the higher score; a tie goes to the rig's first camera
+    assert fuse({"wide": _reading(0.5), "tele": _reading(0.9)})[0] == "tele"
+    assert fuse({"wide": _reading(0.7), "tele": _reading(0.7)})[0] == "wide"
+    assert fuse({"wide": _reading(), "tele": _reading()})[0] == "wide"
+
+
+def test_the_npu_budget_for_both_streams():
+    from tlsim.selector.camera_select import NpuBudgetError, check_npu_budget
+
+    # ViTLR-3 on the RV1126: 32.2 frames/s carries two 15 Hz streams
+    assert check_npu_budget(1 / 32.2, 2, 15.0, "rv1126", "vitlr3") == pytest.approx(32.2)
+    with pytest.raises(NpuBudgetError, match=r"need 30 frames/s of the rv1126 NPU, and vitlr5 is estimated at 25\.9"):
+        check_npu_budget(1 / 25.9, 2, 15.0, "rv1126", "vitlr5")
+    assert check_npu_budget(1 / 25.9, 1, 15.0, "rv1126", "vitlr5") == pytest.approx(25.9)

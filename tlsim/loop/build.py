@@ -16,7 +16,7 @@ from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.routes import auto_ego_route
 from tlsim.loop.closed_loop import ClosedLoop, EpisodeWorld
 from tlsim.loop.names import VITLR_MODELS, uses_camera
-from tlsim.loop.rig_sensing import RigSensing
+from tlsim.loop.rig_sensing import BothSensing, RigSensing
 from tlsim.loop.scene_ref import load_scene_ref
 from tlsim.loop.sensing import CameraSensing, ErrorModelSensing, NoSensing, Sensing
 from tlsim.loop.spec import EpisodeSpec
@@ -234,5 +234,7 @@ def make_sensing(spec: EpisodeSpec, recognizer=None, rig: Optional[Rig] = None) 
     timed = callable(getattr(recognizer, "npu_latency_s", None)) or spec.npu.latency_s is not None
     pipeline = spec.npu.pipeline() if timed else None
     if rig is not None and len(rig) > 1:
+        if spec.camera_mode == "both":
+            return BothSensing(recognizer, rig, pipeline, name=name)
         return RigSensing(recognizer, rig, pipeline, name=name)
     return CameraSensing(recognizer, pipeline, name=name)

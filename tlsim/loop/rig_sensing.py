@@ -11,6 +11,10 @@ streaming cache; one backend). A stream reads only its own camera's frames, so a
 another camera starts that camera's stream afresh from its last frames: one full multi-frame
 pass, which the NPU timing model charges (:meth:`RigRecognizer.frame_latency_s`). A recognizer
 without per-camera streams (a user's file) is shared by the cameras and reset at a switch.
+
+Camera mode ``both`` (:class:`BothSensing`) recognises every camera each step instead, each on
+its own stream, and keeps one reading per frame by Autoware's fusion rule; the NPU runs all the
+streams, and a model too slow for them is refused.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from tlsim.loop.frames import materialize
 from tlsim.loop.sensing import CameraSensing, Moment, Sensed
 from tlsim.recognition.pipeline import PipelineConfig
 from tlsim.render.rig import Rig
-from tlsim.selector.camera_select import CameraSelectConfig, CameraSelector
+from tlsim.selector.camera_select import CameraSelectConfig, CameraSelector, check_npu_budget, fuse
 
 
 class RigRecognizer:
@@ -141,6 +145,91 @@ class RigSensing(CameraSensing):
         """Frames read from each camera and the switches between them, this episode."""
         return {
             "cameras": list(self.rig.names),
+            "mode": "select",
             "frames_by_camera": dict(self.frames_by_camera),
             "switches": self.chooser.switches,
+        }
+
+
+class AllCameras:
+    """Every camera's frame recognised each step, each on its own stream: the ``both`` mode's
+    recognizer. ``infer(views)`` takes the frames by camera name and returns the detections by
+    camera name; its NPU time is the streams' one after the other on the one NPU."""
+
+    def __init__(self, base, rig: Rig) -> None:
+        fork = getattr(base, "for_camera", None)
+        self.base, self.rig = base, rig
+        # without streams of its own a recognizer is built per camera only if it can fork
+        self.streams = {c.name: (fork() if callable(fork) else base) for c in rig.cameras}
+        self.shared = not callable(fork)
+
+    def reset(self) -> None:
+        for rec in {id(r): r for r in self.streams.values()}.values():
+            rec.reset()
+
+    def infer(self, views) -> dict:
+        return {name: self.streams[name].infer(materialize(frame)) for name, frame in views.items()}
+
+    def npu_latency_s(self, chip: str = "rv1126") -> float:
+        est = getattr(self.base, "npu_latency_s", None)
+        return len(self.rig) * float(est(chip)) if callable(est) else 0.0
+
+
+class BothSensing(CameraSensing):
+    """The recognizer on every camera, one reading kept per frame by Autoware's rule (camera mode ``both``).
+
+    Args:
+        recognizer: as :class:`CameraSensing`'s, run on every camera's stream.
+        rig: the cameras.
+        pipeline: camera -> NPU timing, or ``None``; with a timing model, the NPU budget for all the
+            streams is checked here (:func:`~tlsim.selector.camera_select.check_npu_budget`).
+        name: the perception's name in reports.
+        rate_hz: the camera rate [Hz].
+    """
+
+    def __init__(self, recognizer, rig: Rig, pipeline=None, name: str = "camera", rate_hz: float = 15.0) -> None:
+        self.rig = rig
+        self.all = AllCameras(recognizer, rig)
+        super().__init__(self.all, pipeline, name)
+        self.budget_fps = None
+        if self.pipeline is not None and self.pipeline.latency_s > 0:
+            per_stream = self.pipeline.latency_s / len(rig)
+            self.budget_fps = check_npu_budget(per_stream, len(rig), rate_hz, pipeline.chip, str(name))
+        self.frames_by_camera: dict = {}
+
+    def reset(self, seed: int, selector) -> None:
+        super().reset(seed, selector)
+        self.frames_by_camera = dict.fromkeys(self.rig.names, 0)
+
+    def sense(self, m: Moment) -> Sensed:
+        t0 = time.perf_counter()
+        views = dict(m.views or {})
+        context = (m.est_pose, m.heads, m.nearby)
+        if self.pipeline is None:
+            results = [(m.t_s, self.all.infer(views), context)]
+        else:
+            self.pipeline.submit(m.t_s, views, context)
+            results = [(r.t_capture_s, r.detections, r.context) for r in self.pipeline.poll(m.t_s)]
+        t1 = time.perf_counter()
+        out, detections, name = self._last_out, self._last_dets, self._last_camera
+        for t_capture, dets, (est, heads, nearby) in results:
+            readings = {
+                cam: self.selector.read(dets[cam], heads, est, nearby, self.rig[cam].camera) for cam in self.rig.names
+            }
+            name, reading = fuse(readings)
+            detections = dets[name]
+            out = self.selector.arbitrate(reading, heads, t_capture)
+            self.frames_by_camera[name] += 1
+        out = self._aged(out, bool(results), m.t_s)
+        self._last_out, self._last_dets, self._last_camera = out, detections, name
+        return Sensed(out, detections, t1 - t0, name)
+
+    def rig_report(self) -> dict:
+        """Frames whose kept reading came from each camera, and the NPU budget's frame rate."""
+        return {
+            "cameras": list(self.rig.names),
+            "mode": "both",
+            "frames_by_camera": dict(self.frames_by_camera),
+            "switches": None,
+            "npu_fps": None if self.budget_fps is None else round(self.budget_fps, 1),
         }

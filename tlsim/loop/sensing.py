@@ -148,16 +148,19 @@ class CameraSensing:
             est, heads, nearby, cam, name = res.context
             detections = res.detections
             out = self.selector.select(detections, heads, est, res.t_capture_s, other_heads=nearby, camera=cam)
-        age = self.selector.arbiter.age_s(m.t_s)
-        if out is None:
-            out = SelectorOutput(SignalState.UNKNOWN, 0.0, float("inf"), None, None, ())
-        elif not ready:
-            # Nothing new this step: the held state ages, and there is no fresh raw reading.
-            out = replace(out, age_s=age, raw_state=None, chosen=None)
-        else:
-            out = replace(out, age_s=age)
+        out = self._aged(out, bool(ready), m.t_s)
         self._last_out, self._last_dets, self._last_camera = out, detections, name
         return Sensed(out, detections, t1 - t0, name)
+
+    def _aged(self, out: Optional[SelectorOutput], fresh: bool, t_s: float) -> SelectorOutput:
+        """The output to report at ``t_s`` [s]: ``out`` aged to now; without a ``fresh`` reading
+        this step the held state ages and has no raw reading."""
+        age = self.selector.arbiter.age_s(t_s)
+        if out is None:
+            return SelectorOutput(SignalState.UNKNOWN, 0.0, float("inf"), None, None, ())
+        if not fresh:
+            return replace(out, age_s=age, raw_state=None, chosen=None)
+        return replace(out, age_s=age)
 
     def npu_report(self) -> Optional[dict]:
         """The pipeline's timing and frame counts, or ``None`` without a pipeline."""

@@ -24,6 +24,10 @@ EGO_SOURCES = ("scene", "random")
 PIPELINES = ("auto", "on", "off")
 
 
+#: How a camera rig is read (:class:`EpisodeSpec`'s ``camera_mode``).
+CAMERA_MODES = ("select", "both")
+
+
 @dataclass(frozen=True)
 class EgoOverride:
     """Fields that replace the ego route's (``None`` keeps the scene's, or the seeded auto route's)."""
@@ -121,6 +125,9 @@ class EpisodeSpec:
         cameras: the camera rig (:func:`tlsim.render.rig.parse_cameras`): ``wide`` (the one 40
             deg camera), ``rig`` (wide + 16 deg telephoto, the HD map picking one per frame), a
             list of camera names, or cameras of one's own.
+        camera_mode: with a rig, ``select`` (the HD map picks one camera per frame) or ``both``
+            (ViTLR reads every camera; one reading per frame kept by Autoware's rule; the NPU
+            budget for all the streams is checked).
         outputs: what the recorder writes.
     """
 
@@ -148,6 +155,7 @@ class EpisodeSpec:
     frames: Optional[bool] = None
     pipeline: str = "auto"
     cameras: Any = "wide"
+    camera_mode: str = "select"
     outputs: Outputs = field(default_factory=Outputs)
 
     @property
@@ -201,6 +209,8 @@ class EpisodeSpec:
                 "pass e.g. night, or a .yaml file",
             )
         rig = parse_cameras(self.cameras, "episode spec: cameras")
+        if self.camera_mode not in CAMERA_MODES:
+            bad(f"camera mode '{self.camera_mode}' is unknown", f"use one of: {', '.join(CAMERA_MODES)}")
         if len(rig) > 1 and self.pipeline == "on":
             bad("pipeline 'on' with a camera rig", "a rig runs in one process: use pipeline off or auto")
         for name in ("npu", "ego", "outputs"):

@@ -13,19 +13,25 @@ margin is at least ``border_px`` (32 px: Apollo's 100 of 1920, scaled to 640 px)
 camera other than the current one must clear ``border_px + hysteresis_px``, so a head that sits
 at the border does not switch the stream every frame. With no governing head ahead (no map
 heads, a junction without a signal) the widest camera is used.
+
+Camera mode ``both`` reads every camera instead and keeps one reading per frame by Autoware's
+fusion rule (:func:`fuse`); the NPU then runs every stream, and :func:`check_npu_budget`
+refuses a model too slow for it.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
+from tlsim.errors import ConfigError
 from tlsim.hdmap.model import SignalHead
 from tlsim.render.camera import Camera, Pose
 from tlsim.render.rig import Rig
+from tlsim.selector.ego_lane import Reading
 
 
 @dataclass(frozen=True)
@@ -89,3 +95,48 @@ class CameraSelector:
             self.current = chosen
             self.switches += 1
         return chosen
+
+
+#: A box nearer than this to the image edge [px] counts as truncated in the fusion (Autoware's 5 px).
+TRUNCATED_WITHIN_PX = 5.0
+
+
+def fuse(readings: Mapping[str, Reading]) -> tuple[str, Reading]:
+    """The camera whose reading of the governing heads stands, by Autoware's multi-camera rule.
+
+    A reading that took a detection beats one that took none (a known state beats unknown); then
+    a box more than :data:`TRUNCATED_WITHIN_PX` from the image edge beats a truncated one; then
+    the higher score. Ties go to the earlier camera of the rig. ``readings`` maps camera names
+    to :class:`~tlsim.selector.ego_lane.Reading` in rig order.
+    """
+
+    def rank(item):
+        order, (_name, r) = item
+        if r.chosen is None:
+            return (0, 0, 0.0, -order)
+        whole = r.border_px is not None and r.border_px > TRUNCATED_WITHIN_PX
+        return (1, int(whole), float(r.chosen.score), -order)
+
+    _, (name, reading) = max(enumerate(readings.items()), key=rank)
+    return name, reading
+
+
+class NpuBudgetError(ConfigError):
+    """The NPU cannot keep up with the camera streams asked of it."""
+
+
+def check_npu_budget(latency_s: float, streams: int, rate_hz: float, chip: str, model: str) -> float:
+    """Refuse ``streams`` camera streams at ``rate_hz`` [Hz] on one NPU whose per-frame time is
+    ``latency_s`` [s]; returns the frame rate the NPU reaches [frames/s].
+
+    Two 15 Hz streams need 30 frames/s: ViTLR-3 on the RV1126 is estimated at 32.2.
+    """
+    need = streams * rate_hz
+    fps = math.inf if latency_s <= 0 else 1.0 / latency_s
+    if fps + 1e-9 < need:
+        raise NpuBudgetError(
+            f"{streams} camera streams at {rate_hz:g} Hz need {need:g} frames/s of the {chip} NPU, "
+            f"and {model} is estimated at {fps:.1f}",
+            "read one camera at a time (camera mode select), or use a lighter model or the rv1126b",
+        )
+    return fps

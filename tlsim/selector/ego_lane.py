@@ -100,6 +100,34 @@ class SelectorOutput:
     projections: tuple[Projection, ...]
 
 
+@dataclass(frozen=True)
+class Reading:
+    """One frame's reading of the governing heads, before arbitration.
+
+    Attributes:
+        chosen: the detection taken (``None``: none).
+        crowd: other heads' crosses near the taken head's (see :meth:`EgoLaneSelector._match`).
+        projections: the governing heads' crosses and circles.
+        distance_m: depth of the nearest governing head in front [m] (``None``: none in front).
+        border_px: the taken box's distance from the image edge [px] (``None`` without one).
+    """
+
+    chosen: Optional[Detection]
+    crowd: int
+    projections: tuple[Projection, ...]
+    distance_m: Optional[float]
+    border_px: Optional[float]
+
+
+def border_px(det: Optional[Detection], camera: Camera) -> Optional[float]:
+    """Smallest distance [px] from ``det``'s box to the edge of ``camera``'s image (``None`` without one)."""
+    if det is None:
+        return None
+    k = camera.intrinsics
+    u0, v0, u1, v1 = det.box
+    return float(min(u0, v0, k.width_px - u1, k.height_px - v1))
+
+
 class EgoLaneSelector:
     """Projects the governing heads, picks the nearest detection inside the threshold circle, arbitrates.
 
@@ -168,6 +196,17 @@ class EgoLaneSelector:
             other_heads: other mapped heads in view; detections nearer to them are not taken.
             camera: the camera that took the frame (default: the selector's).
         """
+        return self.arbitrate(self.read(detections, heads, est_pose, other_heads, camera), heads, t_s)
+
+    def read(
+        self,
+        detections: Sequence[Detection],
+        heads: Sequence[SignalHead],
+        est_pose: Pose,
+        other_heads: Sequence[SignalHead] = (),
+        camera: Optional[Camera] = None,
+    ) -> Reading:
+        """This frame's reading of the governing heads, before arbitration (see :meth:`select`)."""
         camera = camera if camera is not None else self.camera
         projections = self.project(heads, est_pose, camera)
         governing = {h.id for h in heads}
@@ -176,14 +215,25 @@ class EgoLaneSelector:
             [h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose, camera
         )
         chosen, crowd = self._match(detections, projections, others)
-        raw = chosen.state if chosen is not None else None
         # Depth of the nearest governing head in front; None when none is (close to the line).
         distance = min((p.depth_m for p in projections), default=None)
+        return Reading(chosen, crowd, tuple(projections), distance, border_px(chosen, camera))
+
+    def arbitrate(self, reading: Reading, heads: Sequence[SignalHead], t_s: float) -> SelectorOutput:
+        """The arbitrated state at ``t_s`` [s] after ``reading`` (of the governing ``heads``)."""
+        chosen = reading.chosen
+        raw = chosen.state if chosen is not None else None
         group = heads[0].group_id if heads else None
         state = self.arbiter.update(
-            raw, chosen.score if chosen is not None else 0.0, t_s, distance, crowd, self.programs.get(group), group
+            raw,
+            chosen.score if chosen is not None else 0.0,
+            t_s,
+            reading.distance_m,
+            reading.crowd,
+            self.programs.get(group),
+            group,
         )
-        return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, tuple(projections))
+        return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, reading.projections)
 
     def _faces(self, head: SignalHead, cam_world: np.ndarray) -> bool:
         """Whether ``head``'s lamps face the camera at ``cam_world`` (3,) [m] closely enough to be read."""
