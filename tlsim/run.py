@@ -92,6 +92,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default="out/run", help="output folder for report.json, episode.mp4, profile.png")
     parser.add_argument("--renderer", default="auto", choices=["auto", "egl", "tiny"])
     parser.add_argument("--no-video", action="store_true", help="skip episode.mp4 (faster)")
+    _add_camera_arguments(parser)
+    parser.add_argument(
+        "--sequential",
+        action="store_true",
+        help="render and recognise in this process, one stage after the other (default: in worker "
+        "processes that overlap with the simulation; the same result)",
+    )
+    return parser
+
+
+def _add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--cameras",
         default="wide",
@@ -106,13 +117,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="with a rig: select (the HD map picks one camera per frame, default) or both (ViTLR on "
         "every camera, one reading kept per frame; the NPU must keep up with all the streams)",
     )
-    parser.add_argument(
-        "--sequential",
-        action="store_true",
-        help="render and recognise in this process, one stage after the other (default: in worker "
-        "processes that overlap with the simulation; the same result)",
-    )
-    return parser
 
 
 def _add_npu_arguments(parser: argparse.ArgumentParser) -> None:
