@@ -105,10 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
 def _add_camera_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--cameras",
-        default="wide",
+        default=None,
         metavar="RIG",
-        help="wide (the one 40 deg camera, default), rig (wide + 16 deg telephoto; the HD map picks "
-        "one per frame), or a list such as wide,tele",
+        help="wide (the one 40 deg camera), rig (wide + 16 deg telephoto; the HD map picks one per "
+        "frame), or a list such as wide,tele (default: the scene's cameras, else wide)",
     )
     parser.add_argument(
         "--camera-mode",

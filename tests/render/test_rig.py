@@ -76,3 +76,27 @@ def test_a_camera_of_ones_own():
 def test_bad_camera_lists_are_named(value, match):
     with pytest.raises(ConfigError, match=match):
         parse_cameras(value)
+
+
+def test_a_scene_names_its_rig_and_an_episode_may_replace_it(tmp_path):
+    import shutil
+
+    from tlsim.loop import EpisodeSpec
+    from tlsim.scenes import load_scene
+
+    folder = tmp_path / "cross4"
+    shutil.copytree("scenes/cross4", folder)
+    yaml_path = folder / "scene.yaml"
+    yaml_path.write_text(yaml_path.read_text() + "cameras: rig\n")
+    scene = load_scene(folder)
+    assert scene.spec.cameras == "rig"
+    assert EpisodeSpec().rig(scene.spec.cameras).names == ("wide", "tele")
+    assert EpisodeSpec(cameras="wide").rig(scene.spec.cameras).names == ("wide",)
+    assert EpisodeSpec().rig(None).names == ("wide",)
+    yaml_path.write_text(yaml_path.read_text().replace("cameras: rig", "cameras: wide,zoom"))
+    with pytest.raises(ConfigError, match="cameras: unknown camera 'zoom'"):
+        load_scene(folder)
+    with pytest.raises(ConfigError, match="pipeline 'on' with a camera rig"):
+        EpisodeSpec(cameras="rig", pipeline="on")
+    with pytest.raises(ConfigError, match="camera mode 'all' is unknown"):
+        EpisodeSpec(camera_mode="all")

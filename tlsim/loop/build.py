@@ -131,7 +131,7 @@ def build(
     if agent is None:
         agent = load_agent(spec.agent, **spec.agent_args) if spec.agent is not None else ExternalAgent()
     frames = uses_camera(spec.perception) or bool(spec.frames)
-    rig = spec.rig
+    rig = spec.rig(scene.spec.cameras)
     workers = None
     # The worker processes render one camera: a rig renders and recognises here.
     if len(rig) == 1 and (spec.pipeline == "on" or (spec.pipeline == "auto" and frames)):

@@ -124,7 +124,7 @@ class EpisodeSpec:
             process (``auto`` is then ``off``).
         cameras: the camera rig (:func:`tlsim.render.rig.parse_cameras`): ``wide`` (the one 40
             deg camera), ``rig`` (wide + 16 deg telephoto, the HD map picking one per frame), a
-            list of camera names, or cameras of one's own.
+            list of camera names, or cameras of one's own; ``None``: the scene's (else wide).
         camera_mode: with a rig, ``select`` (the HD map picks one camera per frame) or ``both``
             (ViTLR reads every camera; one reading per frame kept by Autoware's rule; the NPU
             budget for all the streams is checked).
@@ -154,14 +154,14 @@ class EpisodeSpec:
     traffic_scale: Optional[float] = None
     frames: Optional[bool] = None
     pipeline: str = "auto"
-    cameras: Any = "wide"
+    cameras: Any = None
     camera_mode: str = "select"
     outputs: Outputs = field(default_factory=Outputs)
 
-    @property
-    def rig(self) -> Rig:
-        """The parsed camera rig."""
-        return parse_cameras(self.cameras, "episode spec: cameras")
+    def rig(self, scene_cameras: Any = None) -> Rig:
+        """The episode's camera rig: its own ``cameras``, else the scene's (``scene_cameras``), else wide."""
+        value = self.cameras if self.cameras is not None else scene_cameras
+        return parse_cameras(value, "episode spec: cameras" if self.cameras is not None else "scene cameras")
 
     def __post_init__(self) -> None:
         # Frozen all the way down: the agent's arguments cannot change under a built loop.

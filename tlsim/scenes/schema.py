@@ -8,9 +8,10 @@ says ``_deg`` and radians where it says ``_rad``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Optional
+from typing import Any, Literal, Optional
 
 from tlsim.errors import ConfigError
+from tlsim.render.rig import parse_cameras
 
 
 @dataclass(frozen=True)
@@ -277,7 +278,9 @@ class SceneSpec:
     """Contents of one ``scene.yaml``.
 
     ``ego: None`` (the default for networks loaded by path) lets tlsim choose a seeded
-    route through at least one signalized junction.
+    route through at least one signalized junction. ``cameras`` is the ego's camera rig
+    (:func:`tlsim.render.rig.parse_cameras`; ``None``: the wide camera), which an episode's own
+    ``cameras`` replaces.
     """
 
     name: str
@@ -289,7 +292,11 @@ class SceneSpec:
     occluders: tuple[Occluder, ...] = ()
     conditions: Conditions = field(default_factory=Conditions)
     duration_s: float = 90.0
+    cameras: Any = None
 
     def __post_init__(self) -> None:
         if self.duration_s <= 0:
             raise ConfigError(f"scene {self.name}: duration_s must be > 0", "set a positive duration_s")
+        if isinstance(self.cameras, list):
+            object.__setattr__(self, "cameras", tuple(self.cameras))
+        parse_cameras(self.cameras, f"scene {self.name}: cameras")  # a bad rig fails at load

@@ -20,6 +20,8 @@ is an error naming the key, the file and the closest valid key). Example::
     extra_routes: [trucks.rou.xml]     # more SUMO vehicles (relative to the case file)
     map: {remove_signals: [C]}         # the HD map lacks these traffic lights' heads
     exercises: {arrival: red}          # checked from the episode: the case tests what it says
+    cameras: rig                       # wide, rig (wide + telephoto), wide,tele; default: the scene's
+    camera_mode: select                # with a rig: select (one camera per frame by the map) or both
     expect: {red_violations: 0, stopped_correctly: ">=1"}
 
 Times are seconds, distances metres.
@@ -144,6 +146,8 @@ class CaseSpec:
     extra_routes: tuple[str, ...] = ()
     map: MapEdits = field(default_factory=MapEdits)
     exercises: Exercises = field(default_factory=Exercises)
+    cameras: Optional[str] = None
+    camera_mode: str = "select"
 
     def __post_init__(self) -> None:
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", self.name):

@@ -66,6 +66,8 @@ def spec_from_case(case: Case, folder: str, video: bool = False) -> EpisodeSpec:
         ego=s.ego,
         occluders=s.occluders,
         extra_routes=tuple(extra),
+        cameras=s.cameras,
+        camera_mode=s.camera_mode,
         outputs=Outputs(folder=folder, report=False, video=video, profile=True),
     )
 
