@@ -48,6 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     envp.add_argument("--json", default=None, metavar="PATH")
     _add_perception_parser(sub)
     _add_falsego_parser(sub)
+    _add_rig_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -68,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
             result = _run_perception(args)
         elif args.target == "falsego":
             result = _run_falsego(args)
+        elif args.target == "rig":
+            result = _run_rig(args)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
@@ -111,6 +114,41 @@ def _run_falsego(args) -> dict:
         **result,
         "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
     }
+
+
+def _add_rig_parser(sub) -> None:
+    """``rig``: the camera rig against the wide camera alone, accuracy by distance on the same episodes."""
+    rp = sub.add_parser("rig", help="ego-lane accuracy by distance, camera rig against the wide camera, same episodes")
+    rp.add_argument("--scenes", default="cross4,arterial", help="scenes, comma-separated (default cross4,arterial)")
+    rp.add_argument("--seeds", default="0-3", help="episode seeds (default 0-3)")
+    rp.add_argument("--cameras", default="wide,rig", help="settings to compare, semicolon- or comma-separated presets")
+    rp.add_argument("--model", default="vitlr3")
+    rp.add_argument("--backend", default="int8")
+    rp.add_argument("--duration", type=float, default=45.0, help="seconds per episode after the ego departs")
+    rp.add_argument("--depart-step", type=float, default=7.0, help="seed s departs s times this later [s]")
+    rp.add_argument("--out", default="out/bench_rig", help="folder of the episodes and summary.json (resumes)")
+    rp.add_argument("--json", default=None, metavar="PATH")
+
+
+def _run_rig(args) -> dict:
+    from tlsim.bench.rig import run_rig_bench  # lazy: only this target needs it
+    from tlsim.bench.rig import summary_lines as rig_lines  # lazy: as above
+
+    sep = ";" if ";" in args.cameras else ","
+    result = run_rig_bench(
+        Path(args.out),
+        [s.strip() for s in args.scenes.split(",") if s.strip()],
+        parse_seeds(args.seeds),
+        [c.strip() for c in args.cameras.split(sep) if c.strip()],
+        model=args.model,
+        backend=args.backend,
+        duration_s=args.duration,
+        depart_step_s=args.depart_step,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
+    for line in rig_lines(result):
+        print(line, file=sys.stderr)
+    return result
 
 
 def _add_perception_parser(sub) -> None:
