@@ -105,3 +105,17 @@ def test_the_npu_budget_for_both_streams():
     with pytest.raises(NpuBudgetError, match=r"need 30 frames/s of the rv1126 NPU, and vitlr5 is estimated at 25\.9"):
         check_npu_budget(1 / 25.9, 2, 15.0, "rv1126", "vitlr5")
     assert check_npu_budget(1 / 25.9, 1, 15.0, "rv1126", "vitlr5") == pytest.approx(25.9)
+
+
+def test_through_the_telephoto_the_arbiter_sees_the_distance_of_an_equally_large_head():
+    from tlsim.render.camera import Camera
+    from tlsim.selector.ego_lane import EgoLaneSelector
+
+    rig = default_rig()
+    sel = EgoLaneSelector(Camera(), (0.5, 0.2, 0.005, 0.005))
+    h = head(150.0)
+    wide = sel.read([], [h], EGO, camera=rig["wide"].camera)
+    tele = sel.read([], [h], EGO, camera=rig["tele"].camera)
+    assert wide.distance_m == pytest.approx(150.0 - 0.0, abs=1.6)  # depth from the lens, 1.5 m ahead
+    assert tele.distance_m == pytest.approx(wide.distance_m * rig["wide"].focal_px / rig["tele"].focal_px)
+    assert tele.distance_m < 60.0

@@ -42,7 +42,7 @@ import numpy as np
 
 from tlsim.hdmap.model import SignalHead
 from tlsim.recognition.base import Detection
-from tlsim.render.camera import Camera, Pose
+from tlsim.render.camera import Camera, CameraIntrinsics, Pose
 from tlsim.selector.arbiter import ArbiterConfig, TemporalArbiter
 from tlsim.signals import SignalState
 
@@ -100,6 +100,10 @@ class SelectorOutput:
     projections: tuple[Projection, ...]
 
 
+#: Focal length [px] of the reference (40 deg, 640 px) camera: the arbiter's distances are its.
+REFERENCE_FOCAL_PX = CameraIntrinsics().fx
+
+
 @dataclass(frozen=True)
 class Reading:
     """One frame's reading of the governing heads, before arbitration.
@@ -108,7 +112,8 @@ class Reading:
         chosen: the detection taken (``None``: none).
         crowd: other heads' crosses near the taken head's (see :meth:`EgoLaneSelector._match`).
         projections: the governing heads' crosses and circles.
-        distance_m: depth of the nearest governing head in front [m] (``None``: none in front).
+        distance_m: depth of the nearest governing head in front [m], scaled to the reference camera
+            (the depth at which a 40 deg camera sees the head as large; ``None``: none in front).
         border_px: the taken box's distance from the image edge [px] (``None`` without one).
     """
 
@@ -215,8 +220,11 @@ class EgoLaneSelector:
             [h for h in other_heads if h.id not in governing and self._faces(h, cam)], est_pose, camera
         )
         chosen, crowd = self._match(detections, projections, others)
-        # Depth of the nearest governing head in front; None when none is (close to the line).
-        distance = min((p.depth_m for p in projections), default=None)
+        # Depth of the nearest governing head in front; None when none is (close to the line). The
+        # arbiter's need grows with it because a far head is small in the image: through a longer
+        # lens it counts as the distance at which the reference camera sees it as large.
+        depth = min((p.depth_m for p in projections), default=None)
+        distance = None if depth is None else depth * REFERENCE_FOCAL_PX / camera.intrinsics.fx
         return Reading(chosen, crowd, tuple(projections), distance, border_px(chosen, camera))
 
     def arbitrate(self, reading: Reading, heads: Sequence[SignalHead], t_s: float) -> SelectorOutput:
