@@ -185,7 +185,8 @@ def _rig_rows(report: dict) -> list[tuple]:
     frames = ", ".join(f"{k} {v}" for k, v in rig["frames_by_camera"].items())
     if rig.get("mode") == "both":
         return [("readings kept", f"{frames} (NPU {rig['npu_fps']} frames/s)")]
-    return [("camera frames", f"{frames} ({rig['switches']} switches)")]
+    npu = f", NPU {rig['npu_fps']} frames/s" if rig.get("npu_fps") else ""
+    return [("camera frames", f"{frames} ({rig['switches']} switches{npu})")]
 
 
 def summary_table(report: dict) -> str:

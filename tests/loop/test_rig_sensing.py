@@ -81,6 +81,7 @@ def test_the_npu_pipeline_charges_the_switch_frame():
     ready = pipe.poll(1.0)
     assert [round(r.t_ready_s - r.t_capture_s, 3) for r in ready] == [0.030, 0.090]
     assert pipe.dropped == 1
+    assert pipe.busy_s == pytest.approx(0.120)  # the NPU time charged: streaming frame + full pass
     fixed = NpuPipeline(RigRecognizer(Streamed([]), default_rig()), PipelineConfig(npu_latency_s=0.05))
     fixed.submit(0.0, FakeFrame("wide", 0.0))
     fixed.submit(0.1, FakeFrame("tele", 0.1))

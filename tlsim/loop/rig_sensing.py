@@ -143,11 +143,15 @@ class RigSensing(CameraSensing):
 
     def rig_report(self) -> dict:
         """Frames read from each camera and the switches between them, this episode."""
+        p = self.pipeline
+        fps = p.processed / p.busy_s if p is not None and p.busy_s > 0 else None
         return {
             "cameras": list(self.rig.names),
             "mode": "select",
             "frames_by_camera": dict(self.frames_by_camera),
             "switches": self.chooser.switches,
+            # the selected stream's NPU rate, its switches' full passes included
+            "npu_fps": None if fps is None else round(fps, 1),
         }
 
 

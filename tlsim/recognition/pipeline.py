@@ -88,10 +88,13 @@ class NpuPipeline:
         self._in_flight: collections.deque = collections.deque()
         self.dropped = 0
         self.processed = 0
+        self.busy_s = 0.0  # NPU time charged for the processed frames [s]
 
     def _start(self, t_arrive: float, frame, context) -> None:
         start = max(t_arrive, self._busy_until)
-        self._busy_until = start + self._frame_latency_s(frame)
+        latency = self._frame_latency_s(frame)
+        self.busy_s += latency
+        self._busy_until = start + latency
         infer_async = getattr(self.recognizer, "infer_async", None)
         dets = infer_async(frame) if infer_async is not None else self.recognizer.infer(frame)
         self.processed += 1
