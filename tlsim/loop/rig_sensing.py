@@ -30,6 +30,18 @@ from tlsim.render.rig import Rig
 from tlsim.selector.camera_select import CameraSelectConfig, CameraSelector, check_npu_budget, fuse
 
 
+def camera_streams(base, rig: Rig) -> dict:
+    """One recognizer per camera of ``rig``: ``base.for_camera()`` where it can fork, else ``base`` itself."""
+    fork = getattr(base, "for_camera", None)
+    return {c.name: (fork() if callable(fork) else base) for c in rig.cameras}
+
+
+def reset_streams(streams: dict) -> None:
+    """Reset each distinct recognizer of ``streams`` once (a shared one is reset once)."""
+    for rec in {id(r): r for r in streams.values()}.values():
+        rec.reset()
+
+
 class RigRecognizer:
     """One recognizer stream per rig camera; frames are routed by ``frame.camera``.
 
@@ -39,26 +51,24 @@ class RigRecognizer:
             primes it with the camera's last frames.
         rig: the cameras.
 
-    Counts since the last ``reset``: ``switches``, ``frames_recognized``, ``recognize_busy_s`` [s].
+    ``switches`` counts the camera changes since the last ``reset`` (the sensing's in-process
+    wrapper counts the frames and their wall time).
     """
 
     def __init__(self, base, rig: Rig) -> None:
-        fork = getattr(base, "for_camera", None)
         self.base, self.rig = base, rig
-        self.streams = {c.name: (fork() if callable(fork) else base) for c in rig.cameras}
+        self.streams = camera_streams(base, rig)
         depth = int(getattr(base, "history_frames", 0) or 0)
         self._history = {c.name: collections.deque(maxlen=max(depth, 1)) for c in rig.cameras}
         self._depth = depth
         self.reset()
 
     def reset(self) -> None:
-        for rec in {id(r): r for r in self.streams.values()}.values():
-            rec.reset()
+        reset_streams(self.streams)
         for h in self._history.values():
             h.clear()
         self.current: Optional[str] = None
         self.switches = 0
-        self.frames_recognized, self.recognize_busy_s = 0, 0.0
 
     def remember(self, frame) -> None:
         """Keep ``frame`` as its camera's latest (call after the step's inference)."""
@@ -70,7 +80,6 @@ class RigRecognizer:
 
     def infer(self, frame) -> list:
         frame = materialize(frame)
-        t0 = time.perf_counter()
         rec = self.streams[frame.camera]
         if frame.camera != self.current:
             if self.current is not None:
@@ -81,10 +90,7 @@ class RigRecognizer:
             if callable(prime) and past:
                 prime(past)
             self.current = frame.camera
-        dets = rec.infer(frame)
-        self.frames_recognized += 1
-        self.recognize_busy_s += time.perf_counter() - t0
-        return dets
+        return rec.infer(frame)
 
     def npu_latency_s(self, chip: str = "rv1126") -> float:
         """The base recognizer's streaming NPU latency [s] (0 without a timing model)."""
@@ -161,15 +167,11 @@ class AllCameras:
     camera name; its NPU time is the streams' one after the other on the one NPU."""
 
     def __init__(self, base, rig: Rig) -> None:
-        fork = getattr(base, "for_camera", None)
         self.base, self.rig = base, rig
-        # without streams of its own a recognizer is built per camera only if it can fork
-        self.streams = {c.name: (fork() if callable(fork) else base) for c in rig.cameras}
-        self.shared = not callable(fork)
+        self.streams = camera_streams(base, rig)
 
     def reset(self) -> None:
-        for rec in {id(r): r for r in self.streams.values()}.values():
-            rec.reset()
+        reset_streams(self.streams)
 
     def infer(self, views) -> dict:
         return {name: self.streams[name].infer(materialize(frame)) for name, frame in views.items()}

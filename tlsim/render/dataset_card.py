@@ -113,41 +113,23 @@ def write_card(out: Path, stats: dict, command: str, seconds: float, failed: lis
         lines.append(
             f"| {split} | {s['clips']} | {s['frames']} | {s['lights']} | {st['red']} | {st['yellow']} | {st['green']} | {st['off']} |"
         )
-    bins = list(next(iter(stats.values()))["distance"])
-    lines += [
-        "",
-        "## Lights per distance bin [m]",
-        "",
-        "| split | " + " | ".join(bins) + " |",
-        "|" + " --- |" * (len(bins) + 1),
-    ]
-    for split, s in stats.items():
-        lines.append(f"| {split} | " + " | ".join(str(s["distance"][b]) for b in bins) + " |")
-    lines += _camera_table(stats, bins)
-    conds = list(next(iter(stats.values()))["conditions"])
-    lines += [
-        "",
-        "## Clips per condition",
-        "",
-        "| split | " + " | ".join(conds) + " |",
-        "|" + " --- |" * (len(conds) + 1),
-    ]
-    for split, s in stats.items():
-        lines.append(f"| {split} | " + " | ".join(str(s["conditions"][c]) for c in conds) + " |")
-    flags = list(next(iter(stats.values()))["flags"])
-    lines += [
-        "",
-        "## Light instances per flag",
-        "",
-        "| split | " + " | ".join(flags) + " |",
-        "|" + " --- |" * (len(flags) + 1),
-    ]
-    for split, s in stats.items():
-        lines.append(f"| {split} | " + " | ".join(str(s["flags"][f]) for f in flags) + " |")
+    lines += _split_table(stats, "distance", "Lights per distance bin [m]")
+    lines += _camera_table(stats, list(next(iter(stats.values()))["distance"]))
+    lines += _split_table(stats, "conditions", "Clips per condition")
+    lines += _split_table(stats, "flags", "Light instances per flag")
     if failed:
         lines += ["", f"{len(failed)} clip indices could not be rendered after retries: {', '.join(failed[:20])}"]
     atomic_write_text(out / "card.md", "\n".join(lines) + "\n")
     atomic_write_text(out / "stats.json", json.dumps(stats, indent=1))
+
+
+def _split_table(stats: dict, key: str, title: str) -> list[str]:
+    """A card table: one row per split, one column per entry of the splits' ``stats[split][key]``."""
+    cols = list(next(iter(stats.values()))[key])
+    lines = ["", f"## {title}", "", "| split | " + " | ".join(cols) + " |", "|" + " --- |" * (len(cols) + 1)]
+    for split, s in stats.items():
+        lines.append(f"| {split} | " + " | ".join(str(s[key][c]) for c in cols) + " |")
+    return lines
 
 
 def _camera_table(stats: dict, bins: list) -> list[str]:
