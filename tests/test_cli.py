@@ -131,6 +131,16 @@ def test_run_same_seed_same_result(tmp_path):
     assert reports[0] == reports[1]
 
 
+def test_run_takes_any_non_negative_seed(tmp_path):
+    for seed in (2**31, 2**32 - 1, 2**63):
+        out = tmp_path / str(seed)
+        args = ("--perception", "truth", "--duration", "3", "--no-video", "--out", str(out))
+        proc = run("tlsim.run", "--seed", str(seed), *args)
+        assert proc.returncode == 0, proc.stderr
+        assert json.loads((out / "report.json").read_text())["seed"] == seed
+    assert_one_line_error(run("tlsim.run", "--seed", "-1", "--perception", "truth"), "seed -1", "non-negative")
+
+
 def test_unknown_agent_and_bad_agent_file(tmp_path):
     assert_one_line_error(run("tlsim.run", "--agent", "nosuch"), "nosuch", "stop_line")
     bad = tmp_path / "bad_agent.py"

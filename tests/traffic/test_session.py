@@ -2,8 +2,9 @@ import math
 
 import pytest
 
-from tlsim.errors import TrafficError
+from tlsim.errors import ConfigError, NetworkError, TrafficError
 from tlsim.scenes import load_scene
+from tlsim.seeding import sumo_seed
 from tlsim.signals import SignalState
 from tlsim.traffic import SessionConfig, TrafficSession
 
@@ -52,10 +53,52 @@ def test_step_length_and_restart(cross4):
     s.close()  # twice is fine
 
 
-def test_one_session_per_process(cross4):
+def test_second_session_runs_on_traci_with_the_same_results(cross4):
+    """libsumo holds one simulation per process; a second concurrent one runs through TraCI."""
+    with TrafficSession(cross4, SessionConfig(seed=5)) as a, TrafficSession(cross4, SessionConfig(seed=5)) as b:
+        assert (a.engine, b.engine) == ("libsumo", "traci")
+        for _ in range(450):
+            a.step()
+            b.step()
+        va = [(v.id, v.x_m, v.y_m, v.speed_mps, v.lane_id) for v in a.vehicles()]
+        vb = [(v.id, v.x_m, v.y_m, v.speed_mps, v.lane_id) for v in b.vehicles()]
+        assert va == vb and len(va) > 5
+        assert a.all_tls_states() == b.all_tls_states()
+    assert a.engine is None and b.engine is None
+    with TrafficSession(cross4) as c:  # libsumo is free again
+        assert c.engine == "libsumo"
+
+
+def test_forced_libsumo_while_taken_is_named(cross4):
     with TrafficSession(cross4):
-        with pytest.raises(TrafficError, match="already running"):
-            TrafficSession(cross4).start()
+        with pytest.raises(TrafficError, match="holds libsumo"):
+            TrafficSession(cross4, SessionConfig(engine="libsumo")).start()
+        with TrafficSession(cross4, SessionConfig(engine="traci")) as t:
+            assert t.engine == "traci" and t.step() > 0
+
+
+@pytest.mark.parametrize("engine", ["libsumo", "traci"])
+def test_rejected_option_is_named_not_the_network(cross4, engine):
+    cfg = SessionConfig(extra_args=("--time-to-teleport", "soon"), engine=engine)
+    with pytest.raises(NetworkError, match="time-to-teleport") as err:
+        TrafficSession(cross4, cfg).start()
+    assert "network and route files" not in str(err.value)
+
+
+@pytest.mark.parametrize("seed", [2**31, 2**32 - 1, 2**63])
+def test_any_seed_maps_into_sumo_range(cross4, seed):
+    s = TrafficSession(cross4, SessionConfig(seed=seed))
+    sumo = int(s.command_line()[s.command_line().index("--seed") + 1])
+    assert 0 <= sumo < 2**31 and sumo == sumo_seed(seed)
+    with s:
+        s.step()
+
+
+def test_small_seeds_keep_their_value():
+    assert [sumo_seed(x) for x in (0, 1, 105, 2**31 - 1)] == [0, 1, 105, 2**31 - 1]
+    assert sumo_seed(2**31) != sumo_seed(2**31 + 1)
+    with pytest.raises(ConfigError, match="integer >= 0"):
+        sumo_seed(-1)
 
 
 def test_signal_states_per_link(cross4):

@@ -17,6 +17,7 @@ from tlsim import sumo_home
 from tlsim.errors import SceneError
 from tlsim.fsutil import atomic_write_text
 from tlsim.scenes.schema import RandomTraffic
+from tlsim.seeding import sumo_seed
 
 #: Vehicle types with real dimensions [m]; heights matter because they occlude signals.
 VTYPES_XML = """<?xml version="1.0" encoding="UTF-8"?>
@@ -58,7 +59,7 @@ def generate_random_traffic(net_file: Path, params: RandomTraffic, seed: int) ->
     cmd = [
         sys.executable, str(sumo_home.tool("randomTrips.py")),
         "-n", str(net_file), "-o", str(tmp),
-        "--seed", str(seed),
+        "--seed", str(sumo_seed(seed)),
         "-b", "0", "-e", str(params.end_s), "-p", str(params.period_s),
         "--fringe-factor", str(params.fringe_factor),
         "--min-distance", str(params.min_distance_m),

@@ -1,20 +1,36 @@
-"""One libsumo simulation: start, step, read signals and vehicles, drive the ego from outside.
+"""One SUMO simulation: start, step, read signals and vehicles, drive the ego from outside.
 
-This module is the only importer of libsumo in tlsim. libsumo runs SUMO in this
-process and allows one simulation per process, so :class:`TrafficSession`
-refuses to start while another is running; vectorize across processes.
+This module is the only importer of libsumo and traci in tlsim. Two engines run a session, with
+the same API and the same results for the same command line:
+
+* **libsumo** runs SUMO inside this process (the fastest: no socket), and allows one simulation
+  per process. The first session of a process takes it.
+* **TraCI** runs the ``sumo`` binary of eclipse-sumo as a child process and talks to it over a
+  local socket, one labelled connection per session. Every later session while libsumo is taken
+  runs here, so a training env and an evaluation env live in one process.
+
+``SessionConfig.engine`` forces one (``auto`` chooses as above).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import itertools
 import math
+import os
+import socket
+import subprocess
+import tempfile
 from dataclasses import dataclass, replace
 from typing import Literal, Optional
 
+from tlsim import sumo_home
 from tlsim.errors import NetworkError, SceneError, TrafficError
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.random_traffic import generate_random_traffic
 from tlsim.scenes.schema import EgoRoute
+from tlsim.seeding import sumo_seed
 from tlsim.signals import SignalState, states_from_sumo
 from tlsim.traffic.types import NextSignal, VehicleState, sumo_angle_to_yaw, yaw_to_sumo_angle
 
@@ -26,15 +42,23 @@ EGO_ID = "ego"
 EGO_TYPE = "tlsim_ego"
 EGO_ROUTE = "tlsim_ego_route"
 
+#: The session holding libsumo in this process, if any.
 _active: Optional["TrafficSession"] = None
 #: libsumo was started before in this process: later sessions use ``load`` (see ``start``).
 _started_once = False
+_labels = itertools.count()
 
 
 def _libsumo():
     import libsumo  # lazy: loading SUMO takes 0.45 s; tools that never simulate (maps, scene builds) skip it
 
     return libsumo
+
+
+def _traci():
+    import traci  # lazy: only sessions beyond the first in a process use TraCI
+
+    return traci
 
 
 @dataclass(frozen=True)
@@ -50,6 +74,8 @@ class SessionConfig:
         time_to_teleport_s: SUMO ``--time-to-teleport`` (-1 disables teleports).
         warnings: let SUMO print its warnings.
         extra_args: further SUMO command-line arguments.
+        engine: ``auto`` (libsumo if no other session in this process holds it, else TraCI),
+            ``libsumo`` (an error if it is taken) or ``traci``.
     """
 
     seed: int = 0
@@ -59,6 +85,7 @@ class SessionConfig:
     time_to_teleport_s: float = 300.0
     warnings: bool = False
     extra_args: tuple[str, ...] = ()
+    engine: Literal["auto", "libsumo", "traci"] = "auto"
 
 
 class TrafficSession:
@@ -85,6 +112,9 @@ class TrafficSession:
         self._ego_seen = False
         self._ego_arrived = False
         self._move_pending = False
+        self._api = None
+        self._consts = None
+        self._label: Optional[str] = None
 
     # ------------------------------------------------------------------ lifecycle
     def command_line(self) -> list[str]:
@@ -97,7 +127,7 @@ class TrafficSession:
             "--step-length",
             repr(cfg.step_length_s),
             "--seed",
-            str(int(cfg.seed)),
+            str(sumo_seed(cfg.seed)),
             "--no-step-log",
             "true",
             "--time-to-teleport",
@@ -127,34 +157,51 @@ class TrafficSession:
         return cmd + list(cfg.extra_args)
 
     def start(self) -> "TrafficSession":
-        """Start SUMO. Raises :class:`TrafficError` if another session runs in this process."""
+        """Start SUMO on libsumo or TraCI (see the module docstring).
+
+        Raises :class:`TrafficError` if ``engine="libsumo"`` is asked for while another session
+        holds it, and :class:`NetworkError` naming SUMO's own complaint when SUMO cannot start.
+        """
         global _active, _started_once
         if self._running:
             return self
-        if _active is not None:
+        engine = self.config.engine
+        if engine not in ("auto", "libsumo", "traci"):
+            raise TrafficError(f"SessionConfig.engine {engine!r} is unknown", "use 'auto', 'libsumo' or 'traci'")
+        if engine == "libsumo" and _active is not None:
             raise TrafficError(
-                "another SUMO session is already running in this process (libsumo allows one)",
-                "close() it first, or run the second simulation in another process",
+                "another SUMO session holds libsumo in this process (libsumo allows one)",
+                "close() it first, or use engine='auto' or 'traci' for the second session",
             )
-        ls = _libsumo()
+        use_libsumo = engine == "libsumo" or (engine == "auto" and _active is None)
+        cmd = self.command_line()
         try:
-            # A second ``start`` after ``close`` can leave SUMO's option table half reset (seen after
-            # an episode with a collision: "This is not a string vector-option", then a segfault);
-            # ``load`` re-initialises it properly.
-            if _started_once:
-                ls.load(self.command_line()[1:])
+            if use_libsumo:
+                ls = _libsumo()
+                # A second ``start`` after ``close`` can leave SUMO's option table half reset (seen after
+                # an episode with a collision: "This is not a string vector-option", then a segfault);
+                # ``load`` re-initialises it properly.
+                if _started_once:
+                    ls.load(cmd[1:])
+                else:
+                    ls.start(cmd)
+                _started_once = True
+                self._api, self._consts, self._label = ls, ls, None
             else:
-                ls.start(self.command_line())
-            _started_once = True
-        except Exception as err:  # libsumo raises its own exception types
-            raise NetworkError(
-                f"SUMO could not load scene {self.scene.name}: {_first_line(err)}",
-                "check the network and route files named in the message",
-            ) from None
-        _active = self
+                self._api, self._consts = _start_traci(cmd, self._stderr_path())
+                self._label = f"tlsim-{os.getpid()}-{next(_labels)}"
+        except Exception as err:  # libsumo and traci raise their own exception types
+            raise self._start_error(cmd, err, None if use_libsumo else self._stderr_path()) from None
+        finally:
+            if not use_libsumo:
+                with contextlib.suppress(OSError):
+                    os.unlink(self._stderr_path())
+        if use_libsumo:
+            _active = self
         self._running = True
         self._known.clear()
-        self._sub_vars = (ls.VAR_POSITION3D, ls.VAR_ANGLE, ls.VAR_SPEED, ls.VAR_LANE_ID)
+        c = self._consts
+        self._sub_vars = (c.VAR_POSITION3D, c.VAR_ANGLE, c.VAR_SPEED, c.VAR_LANE_ID)
         self._ego_seen = False
         self._ego_arrived = False
         if self.ego_spec is not None:
@@ -164,6 +211,43 @@ class TrafficSession:
                 self.close()
                 raise
         return self
+
+    @property
+    def engine(self) -> Optional[str]:
+        """``libsumo`` or ``traci`` while running, else ``None``."""
+        if not self._running:
+            return None
+        return "libsumo" if self._label is None else "traci"
+
+    def _stderr_path(self) -> str:
+        """Where a TraCI session's ``sumo`` process writes its stderr (read when it fails to start)."""
+        return os.path.join(tempfile.gettempdir(), f"tlsim-sumo-{os.getpid()}-{id(self)}.err")
+
+    def _start_error(self, cmd: list[str], err: BaseException, stderr_path: Optional[str]) -> NetworkError:
+        """The error for a failed start, with SUMO's own first complaint.
+
+        libsumo's exception says only "Could not parse commandline options" while SUMO printed the
+        option and value to stderr, so for libsumo the command line is rerun once in the ``sumo``
+        binary (it stops at the same point) to read that line; a TraCI process's stderr was kept.
+        """
+        if stderr_path is None:
+            detail = _sumo_complaint(cmd)
+        else:
+            try:
+                with open(stderr_path, encoding="utf-8", errors="replace") as f:
+                    detail = _first_error(f.read())
+            except OSError:
+                detail = ""
+        detail = detail or _first_line(err)
+        if "option" in detail.lower():
+            return NetworkError(
+                f"SUMO rejected its command line for scene {self.scene.name}: {detail}",
+                "check the value tlsim passed for that option (SessionConfig / the scene's sumo settings)",
+            )
+        return NetworkError(
+            f"SUMO could not load scene {self.scene.name}: {detail}",
+            "check the network and route files named in the message",
+        )
 
     def close(self) -> None:
         """Stop SUMO; safe to call twice."""
@@ -175,11 +259,11 @@ class TrafficSession:
                 # Closing with a moveToXY still queued corrupts libsumo: the next start or load in
                 # this process fails ("This is not a string vector-option") or segfaults. Let it run.
                 try:
-                    _libsumo().simulationStep()
+                    self._api.simulationStep()
                 except Exception:
                     pass
                 self._move_pending = False
-            _libsumo().close()
+            self._api.close()
         finally:
             self._running = False
             if _active is self:
@@ -207,17 +291,18 @@ class TrafficSession:
     def time_s(self) -> float:
         """Current simulation time [s]."""
         self._require_running()
-        return _libsumo().simulation.getTime()
+        return self._api.simulation.getTime()
 
     @property
     def step_length_s(self) -> float:
         """The step SUMO actually runs [s] (the requested one rounded to milliseconds)."""
-        return _libsumo().simulation.getDeltaT()
+        self._require_running()
+        return self._api.simulation.getDeltaT()
 
     def step(self) -> float:
         """Advance one step; returns the new time [s]. SUMO errors become :class:`TrafficError`."""
         self._require_running()
-        ls = _libsumo()
+        ls = self._api
         try:
             ls.simulationStep()
             self._move_pending = False
@@ -251,12 +336,12 @@ class TrafficSession:
     def tls_ids(self) -> list[str]:
         """Ids of all traffic lights."""
         self._require_running()
-        return list(_libsumo().trafficlight.getIDList())
+        return list(self._api.trafficlight.getIDList())
 
     def tls_state_string(self, tls_id: str) -> str:
         """SUMO's state string of ``tls_id``: one character per link index."""
         self._require_running()
-        return _libsumo().trafficlight.getRedYellowGreenState(tls_id)
+        return self._api.trafficlight.getRedYellowGreenState(tls_id)
 
     def link_states(self, tls_id: str) -> list[SignalState]:
         """State per link index of ``tls_id``."""
@@ -269,7 +354,7 @@ class TrafficSession:
     def all_tls_states(self) -> dict[str, str]:
         """State strings of every traffic light, keyed by id."""
         self._require_running()
-        tl = _libsumo().trafficlight
+        tl = self._api.trafficlight
         return {t: tl.getRedYellowGreenState(t) for t in tl.getIDList()}
 
     def set_signal_state(self, tls_id: str, state: str) -> None:
@@ -283,19 +368,18 @@ class TrafficSession:
             raise TrafficError(
                 f"set_signal_state: {tls_id} has {n} links, got a {len(state)}-character state", f"pass {n} characters"
             )
-        _libsumo().trafficlight.setRedYellowGreenState(tls_id, state)
+        self._api.trafficlight.setRedYellowGreenState(tls_id, state)
 
     def controlled_links(self, tls_id: str) -> list[list[tuple[str, str, str]]]:
         """Per link index, the (from lane, to lane, via internal lane) triples it controls."""
         self._require_running()
-        return [[tuple(c) for c in link] for link in _libsumo().trafficlight.getControlledLinks(tls_id)]
+        return [[tuple(c) for c in link] for link in self._api.trafficlight.getControlledLinks(tls_id)]
 
     # ------------------------------------------------------------------ vehicles
     def vehicles(self, include_ego: bool = False) -> list[VehicleState]:
         """Every vehicle in the network now, sorted by id (the ego only if ``include_ego``)."""
         self._require_running()
-        ls = _libsumo()
-        veh = ls.vehicle
+        veh = self._api.vehicle
         pos_k, ang_k, spd_k, lane_k = self._sub_vars
         results = veh.getAllSubscriptionResults()
         out = []
@@ -333,10 +417,10 @@ class TrafficSession:
             type_id = veh.getTypeID(vid)
             dims = self._type_dims.get(type_id)
             if dims is None:
-                vt = _libsumo().vehicletype
+                vt = self._api.vehicletype
                 dims = (vt.getLength(type_id), vt.getWidth(type_id), vt.getHeight(type_id), vt.getVehicleClass(type_id))
                 self._type_dims[type_id] = dims
-            color = tuple(int(c) for c in _libsumo().vehicletype.getColor(type_id))
+            color = tuple(int(c) for c in self._api.vehicletype.getColor(type_id))
             info = (type_id, dims, color)
             self._known[vid] = info
         return info
@@ -363,7 +447,7 @@ class TrafficSession:
     def vehicle_count(self) -> int:
         """Vehicles in the network now (the ego included)."""
         self._require_running()
-        return _libsumo().vehicle.getIDCount()
+        return self._api.vehicle.getIDCount()
 
     # ------------------------------------------------------------------ ego
     @property
@@ -375,7 +459,7 @@ class TrafficSession:
         """True while the ego is in the network (after insertion, before arrival)."""
         if not self._running:
             return False
-        return self._ego_seen and not self._ego_arrived and EGO_ID in _libsumo().vehicle.getIDList()
+        return self._ego_seen and not self._ego_arrived and EGO_ID in self._api.vehicle.getIDList()
 
     @property
     def ego_arrived(self) -> bool:
@@ -386,7 +470,7 @@ class TrafficSession:
         """The ego's state as SUMO holds it, or ``None`` when it is not in the network."""
         if not self.ego_present():
             return None
-        return self._vehicle_state(_libsumo().vehicle, EGO_ID)
+        return self._vehicle_state(self._api.vehicle, EGO_ID)
 
     def move_ego(self, x_m: float, y_m: float, yaw_rad: float, speed_mps: float, lane_id: str = "") -> None:
         """Place the ego's front bumper at (x, y) with heading ``yaw_rad`` for the next step.
@@ -403,7 +487,7 @@ class TrafficSession:
                 "move_ego: the ego is not in the network (not yet departed or already arrived)",
                 "check ego_present() before moving it",
             )
-        veh = _libsumo().vehicle
+        veh = self._api.vehicle
         edge, lane_index = "", -1
         if lane_id and not lane_id.startswith(":"):
             edge, _, idx = lane_id.rpartition("_")
@@ -419,7 +503,7 @@ class TrafficSession:
         """The vehicle ahead of the ego on its route: ``(id, bumper-to-bumper gap [m], speed [m/s])``, or ``None``."""
         if not self.ego_present():
             return None
-        veh = _libsumo().vehicle
+        veh = self._api.vehicle
         found = veh.getLeader(EGO_ID, look_ahead_m)
         if not found or not found[0]:
             return None
@@ -431,7 +515,7 @@ class TrafficSession:
         """The vehicle behind the ego on its lane: ``(id, gap [m], speed [m/s])``, or ``None``."""
         if not self.ego_present():
             return None
-        veh = _libsumo().vehicle
+        veh = self._api.vehicle
         found = veh.getFollower(EGO_ID, look_back_m)
         if not found or not found[0]:
             return None
@@ -442,7 +526,7 @@ class TrafficSession:
         if not self._running:
             return []
         out = []
-        for c in _libsumo().simulation.getCollisions():
+        for c in self._api.simulation.getCollisions():
             if c.collider == EGO_ID:
                 out.append(c.victim)
             elif c.victim == EGO_ID:
@@ -455,11 +539,11 @@ class TrafficSession:
             return []
         return [
             NextSignal(tls, int(idx), float(dist), SignalState.from_sumo(state))
-            for tls, idx, dist, state in _libsumo().vehicle.getNextTLS(EGO_ID)
+            for tls, idx, dist, state in self._api.vehicle.getNextTLS(EGO_ID)
         ]
 
     def _insert_ego(self, spec: EgoRoute) -> None:
-        ls = _libsumo()
+        ls = self._api
         lanes = set(ls.lane.getIDList())
         if spec.start_lane not in lanes:
             raise SceneError(
@@ -516,7 +600,7 @@ class TrafficSession:
 
     def _configure_ego(self) -> None:
         if self.config.ego_control == "external":
-            veh = _libsumo().vehicle
+            veh = self._api.vehicle
             # Speed mode 0: SUMO applies the speed we set without its own safety checks,
             # so a planner can run a red light and be scored for it.
             veh.setSpeedMode(EGO_ID, 0)
@@ -533,5 +617,72 @@ def _first_line(err: BaseException) -> str:
 
 
 def is_sumo_error(err: BaseException) -> bool:
-    """True for libsumo's own exception types (TraCIException, FatalTraCIError)."""
-    return type(err).__module__.startswith("libsumo")
+    """True for libsumo's and traci's own exception types (TraCIException, FatalTraCIError)."""
+    module = type(err).__module__
+    return module.startswith("libsumo") or module.startswith("traci")
+
+
+def _sumo_complaint(cmd: list[str], timeout_s: float = 60.0) -> str:
+    """SUMO's first ``Error:`` line for ``cmd``, run in the binary, or ``""``.
+
+    Only called after a start failed, so the run stops at the failing option or file; ``--end 0``
+    bounds it if the binary starts where libsumo did not.
+    """
+    try:
+        proc = subprocess.run(
+            [str(sumo_home.binary("sumo")), *cmd[1:], "--end", "0"],
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            env=sumo_home.environment(),
+        )
+    except Exception:  # a diagnosis only: it must never hide the failure it explains
+        return ""
+    return _first_error(proc.stderr + proc.stdout)
+
+
+def _first_error(text: str) -> str:
+    """The first ``Error:`` message in SUMO's output (with its continuation line), or ``""``."""
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    for i, line in enumerate(lines):
+        if line.startswith("Error:"):
+            msg = line[len("Error:") :].strip()
+            # "While processing option 'seed':" continues with the value on the next line.
+            if msg.endswith(":") and i + 1 < len(lines):
+                msg = f"{msg} {lines[i + 1]}"
+            return msg
+    return ""
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def _start_traci(cmd: list[str], stderr_path: str, connect_timeout_s: float = 60.0):
+    """Start the ``sumo`` binary on ``cmd`` with a TraCI port; returns ``(connection, constants)``.
+
+    The connection is not put in traci's global pool (no label), so sessions never switch each
+    other's connection. Polling every 20 ms instead of traci.start's 1 s saves a second per reset.
+    """
+    traci = _traci()
+    wait_s = 0.02
+    with open(stderr_path, "wb") as err:
+        proc = subprocess.Popen(
+            [str(sumo_home.binary("sumo")), *cmd[1:], "--remote-port", str(_free_port())],
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            env=sumo_home.environment(),
+        )
+    port = int(proc.args[-1])
+    try:
+        # traci prints each retry to stdout; a user's script should not see them.
+        with contextlib.redirect_stdout(io.StringIO()):
+            conn = traci.connect(port, int(connect_timeout_s / wait_s), "localhost", proc, wait_s)
+    except BaseException:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+        raise
+    return conn, traci.constants
