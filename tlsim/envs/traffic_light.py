@@ -55,6 +55,14 @@ the reward is its sum); the judge's events are ``info["events"]``, its running s
 the true ego-lane state and simulation time. ``reset`` returns ``info`` with ``seed`` (the
 episode seed used) and ``route`` (SUMO edges).
 
+## Cost
+``info["cost"]`` is the step's safety cost for constrained RL, in the Safety-Gymnasium / OmniSafe
+convention (a non-negative number per step, kept apart from the reward; a Lagrangian method bounds
+its episode sum): with the weights in ``config["cost"]``, 1 per red-light violation and, by
+default, 0.5 per amber violation, 1 per collision and 0.1 per hard-braking event. Its breakdown is
+``info["costs"]``. A clean episode costs 0. ``agents/train_lagrangian.py`` trains PPO on SB3 against
+a cost budget with it (a dual-ascent multiplier on the reward).
+
 ## Episode end
 Terminates when the ego reaches its route's end, on a collision, and on a red-light violation
 when ``terminate_on_red``. Truncates ``time_limit_s`` seconds after the ego departs. A SUMO
@@ -91,14 +99,21 @@ a :class:`~tlsim.errors.ConfigError` naming the key):
 | ``reward.hard_brake`` | ``0.5`` | per hard-braking event (< -4 m/s^2) |
 | ``reward.stopped_correctly`` | ``1.0`` | per correct stop (bonus) |
 | ``reward.speeding`` | ``0.0`` | per step, per m/s over the lane's speed limit |
+| ``cost.red_violation`` | ``1.0`` | safety cost per red-light violation (``info["cost"]``) |
+| ``cost.amber_violation`` | ``0.5`` | per amber violation |
+| ``cost.collision`` | ``1.0`` | per collision |
+| ``cost.hard_brake`` | ``0.1`` | per hard-braking event |
 | ``time_limit_s`` | ``60.0`` | episode length after the ego departs [s] |
 | ``terminate_on_red`` | ``False`` | end the episode at a red-light violation |
 | ``renderer`` | ``"auto"`` | ``"auto"``, ``"egl"`` or ``"tiny"`` (when frames are rendered) |
 | ``pipeline`` | ``"auto"`` | ``"auto"``/``"on"``: render and run ViTLR in worker processes that overlap with the env's step; ``"off"``: one process (same results) |
 
 ``render()`` returns the ``tlsim.run`` overlay frame (camera with detections, map crosses and
-circles, selected vs true state, and the top-down panel). One SUMO simulation per process:
-vectorise with ``gymnasium.vector.AsyncVectorEnv`` (or SB3's ``SubprocVecEnv``).
+circles, selected vs true state, and the top-down panel). Several envs may live in one process
+(a training env and an evaluation env): the first runs SUMO in-process through libsumo, later
+ones through TraCI (a ``sumo`` child process each; the same episodes for the same seed). For speed,
+vectorise across processes with ``gymnasium.vector.AsyncVectorEnv`` or SB3's ``SubprocVecEnv``.
+Seeds: any non-negative integer (``tlsim.seeding``: SUMO's seed is folded into its 31-bit range).
 Determinism: the episode seed drives SUMO, the ego route, the noisy model and localization;
 the same seed gives the same observations and rewards. Scenes, maps and recognizers are built
 once per env and reused across resets (a recognizer is reset each episode), and so are the
@@ -119,6 +134,9 @@ camera modes' worker processes: call ``env.close()`` to stop them.
   probability: ``models/<name>/calibration.json``); the arbiter knows the signal programs and
   confirms every change into GREEN (the perceived state differs from v0.3 around misreads);
   ``info["selector"]`` (at the episode's end) reports false-go frames and green-start delays.
+  tlsim v0.6 (same id, same spaces and rewards): ``info["cost"]``/``info["costs"]`` and
+  ``config["cost"]``; any non-negative seed (2**31 and above were a SUMO error); several envs in
+  one process (later ones run SUMO through TraCI, with the same episodes).
 """
 
 from __future__ import annotations
@@ -185,6 +203,9 @@ class TrafficLightEnv(gym.Env):
             raise ConfigError(
                 f"ego_depart_s {d!r} is not a time or a [lo, hi] range", "pass seconds >= 0, e.g. 10.0 or [0.0, 100.0]"
             )
+        for kind, weight in c["cost"].items():
+            if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not 0 <= weight < math.inf:
+                raise ConfigError(f"cost.{kind} {weight!r} is not a weight >= 0", "pass a finite number >= 0")
         if not c["time_limit_s"] > 0:
             raise ConfigError("time_limit_s must be > 0", "set a positive time limit")
         obs = {
@@ -239,6 +260,7 @@ class TrafficLightEnv(gym.Env):
                 "stopped_correctly": 1.0,
                 "speeding": 0.0,
             },
+            "cost": {"red_violation": 1.0, "amber_violation": 0.5, "collision": 1.0, "hard_brake": 0.1},
             "time_limit_s": 60.0,
             "terminate_on_red": False,
             "renderer": "auto",
@@ -311,6 +333,7 @@ class TrafficLightEnv(gym.Env):
             rewards[kind] = -w[kind] * kinds.count(kind)
         rewards["stopped_correctly"] = w["stopped_correctly"] * kinds.count("stopped_correctly")
         reward = float(sum(rewards.values()))
+        costs = {kind: float(weight) * kinds.count(kind) for kind, weight in c["cost"].items()}
         terminated = bool(
             self.loop.arrived or "collision" in kinds or (c["terminate_on_red"] and "red_violation" in kinds)
         )
@@ -318,6 +341,8 @@ class TrafficLightEnv(gym.Env):
         if not (terminated or truncated):
             self._obs = self.loop.observe()
         info = {
+            "cost": float(sum(costs.values())),
+            "costs": costs,
             "rewards": rewards,
             "events": [e.to_dict() for e in rec.events],
             "judge": self.loop.judge_summary(),
