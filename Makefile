@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml Makefile | $(BIN)/python
 	$(BIN)/pip install --quiet --upgrade "pip>=24"
 	$(BIN)/pip install --quiet -e '.[dev,ray]'
 	$(BIN)/pip install --quiet --no-deps $(RKNN)
-	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime, ray"
+	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime, ray, ray.rllib"
 	$(BIN)/ruff --version
 	touch $(STAMP)
 
