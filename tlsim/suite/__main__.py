@@ -5,6 +5,10 @@ result as it finishes (OUT/results/NAME.json; an interrupted run resumes where i
 OUT/junit.xml, OUT/report.md and OUT/report.html, and compares with the baseline. Exit status: 0,
 1 when a case regressed against the baseline (one REGRESSION line each), 2 on a usage error.
 
+With --agent FILE (the planner test kit): every case written for stop_line runs with FILE's agent
+instead; the report sets its figures beside stop_line's baseline, and the exit status is 1 on any
+red violation, collision or error (one UNSAFE line each).
+
 Cases name agents by path: loading an agent file runs its code, so only run case folders you trust.
 """
 
@@ -12,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from tlsim.errors import TlsimError
 from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
@@ -40,7 +45,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--baseline", default=None, help="baseline JSON to compare against (e.g. tests/regression/baseline.json)"
     )
-    p.add_argument("--out", default="out/suite", help="output folder (results, reports, artifacts)")
+    p.add_argument(
+        "--out",
+        default=None,
+        help="output folder (results, reports, artifacts; default out/suite, or out/planner/NAME)",
+    )
+    p.add_argument(
+        "--agent",
+        default=None,
+        metavar="FILE",
+        help="run your planner (a .py with make_agent(), or a name in agents/) in place of stop_line",
+    )
+    p.add_argument(
+        "--all-agent-cases",
+        action="store_true",
+        help="with --agent: also the cases written for other agents (ignore_lights, oracle)",
+    )
     p.add_argument("--update-baseline", action="store_true", help="write this run's outcomes into --baseline")
     p.add_argument("--fresh", action="store_true", help="ignore finished results in --out and rerun every case")
     p.add_argument("--no-video", action="store_true", help="do not rerun failing cases to record their video")
@@ -60,6 +80,12 @@ def main(argv: list[str] | None = None) -> int:
             raise TlsimError(f"--workers {args.workers} is not positive", "pass --workers 1 or more")
         if args.update_baseline and not args.baseline:
             raise TlsimError("--update-baseline needs --baseline PATH", "add --baseline tests/regression/baseline.json")
+        if args.agent is not None and args.update_baseline:
+            raise TlsimError("--update-baseline with --agent", "the baseline records stop_line; drop one of them")
+        if args.out is None:
+            args.out = "out/suite" if args.agent is None else f"out/planner/{Path(args.agent).stem}"
+        if args.agent is not None and args.baseline is None:
+            args.baseline = str(Path(args.cases) / "baseline.json")
         outcome = run_suite(
             SuiteOptions(
                 cases=args.cases,
@@ -73,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
                 fresh=args.fresh,
                 video_on_failure=not args.no_video,
                 pipeline=args.pipeline,
+                agent=args.agent,
+                all_agent_cases=args.all_agent_cases,
             )
         )
     except TlsimError as err:
@@ -95,6 +123,11 @@ def main(argv: list[str] | None = None) -> int:
         print(line)
     if outcome.regressions:
         print(f"suite: {len(outcome.regressions)} regression(s) against {args.baseline}")
+    for line in outcome.unsafe:
+        print(f"UNSAFE {line}")
+    if args.agent is not None:
+        verdict = f"{len(outcome.unsafe)} unsafe case(s)" if outcome.unsafe else "no red violation, collision or error"
+        print(f"planner {Path(args.agent).name}: {verdict} in {len(outcome.results)} cases")
     return outcome.exit_code
 
 

@@ -43,11 +43,19 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
 
 
 def run_inline(
-    cases: Sequence[tuple[str, str]], out: str, on_result: OnResult, video_on_failure: bool = True, pipeline="auto"
+    cases: Sequence[tuple[str, str]],
+    out: str,
+    on_result: OnResult,
+    video_on_failure: bool = True,
+    pipeline="auto",
+    agent: Optional[str] = None,
 ) -> None:
-    """Run ``cases`` one after another in this process (for debugging and for tests that patch code)."""
+    """Run ``cases`` one after another in this process (for debugging and for tests that patch code).
+
+    ``agent``: an agent file in place of each case's (:mod:`tlsim.suite.planner`), on every backend.
+    """
     for _name, path in cases:
-        on_result(worker.run_case_file(path, out, video_on_failure, pipeline))
+        on_result(worker.run_case_file(path, out, video_on_failure, pipeline, agent))
 
 
 def run_local(
@@ -57,6 +65,7 @@ def run_local(
     on_result: OnResult,
     video_on_failure: bool = True,
     pipeline: str = "auto",
+    agent: Optional[str] = None,
 ) -> None:
     """Run ``cases`` (``(name, case_path)`` pairs) in ``workers`` spawned processes."""
     pending = list(cases)
@@ -69,7 +78,7 @@ def run_local(
             initargs=(os.getpid(),),
         ) as pool:
             futures = {
-                pool.submit(worker.run_case_file, path, out, video_on_failure, pipeline): (name, path)
+                pool.submit(worker.run_case_file, path, out, video_on_failure, pipeline, agent): (name, path)
                 for name, path in pending
             }
             done: set = set()
@@ -106,6 +115,7 @@ def run_ray(
     address: Optional[str] = None,
     video_on_failure: bool = True,
     pipeline: str = "auto",
+    agent: Optional[str] = None,
 ) -> None:
     """Run ``cases`` as Ray tasks, one CPU each; ``address`` names a cluster, else a local Ray is started.
 
@@ -124,7 +134,7 @@ def run_ray(
         started = True
     try:
         task = ray.remote(num_cpus=1, max_retries=0)(worker.run_case_file)
-        refs = {task.remote(path, out, video_on_failure, pipeline): (name, path) for name, path in cases}
+        refs = {task.remote(path, out, video_on_failure, pipeline, agent): (name, path) for name, path in cases}
         remaining = list(refs)
         while remaining:
             ready, remaining = ray.wait(remaining, num_returns=1)

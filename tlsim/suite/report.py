@@ -134,6 +134,7 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
         "",
     ]
     lines += ["## Regressions", ""] + ([f"- {r}" for r in regressions] or ["none"]) + [""]
+    lines += meta.get("planner", [])
     lines += [
         "## Matrix (R red violations, A amber violations, S correct stops, F false stops, /n cases, sel mean selector accuracy)",
         "",
@@ -183,6 +184,7 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
         if regressions
         else "<p>none</p>"
     )
+    parts.append(meta.get("planner_html", ""))
     parts.append(
         "<h2>Matrix</h2><p><small>R red violations, A amber violations, S correct stops, F false stops, /n cases run, sel mean selector accuracy</small></p>"
     )
@@ -219,6 +221,7 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
             for k, c in r.get("checks", {}).items()
         )
         reasons = "".join(f"<br><small>{e(x)}</small>" for x in r.get("reasons", []))
+        reasons += "".join(f"<br><small>note: {e(x)}</small>" for x in r.get("notes", []))
         parts.append(
             f"<tr class='{e(r['status'])}'><td>{img}</td><td><b>{e(r['name'])}</b><br><small>{e(r.get('description', ''))}</small>"
             f"<br><small>{e(str(r.get('scene')))} · {e(str(r.get('agent')))} · {e(str(r.get('perception')))}"

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
 from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_text
-from tlsim.suite import backends, report
+from tlsim.suite import backends, planner, report
 from tlsim.suite import baseline as bl
 from tlsim.suite.case import Case, load_cases
 from tlsim.suite.select import compile_filter
@@ -35,6 +35,8 @@ class SuiteOptions:
     video_on_failure: bool = True
     pipeline: str = "auto"
     quiet: bool = False
+    agent: Optional[str] = None
+    all_agent_cases: bool = False
 
 
 @dataclass
@@ -44,10 +46,12 @@ class SuiteOutcome:
     wall_s: float
     ran: int
     resumed: int
+    unsafe: list = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:
-        return 1 if self.regressions else 0
+        """1 on a regression against the baseline, or (planner kit) on any red violation, collision or error."""
+        return 1 if self.regressions or self.unsafe else 0
 
 
 def result_path(out: Path, name: str) -> Path:
@@ -99,6 +103,10 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
     out.mkdir(parents=True, exist_ok=True)
     pred = compile_filter(opts.filter)
     cases = [c for c in load_cases(opts.cases) if pred(c.spec)]
+    agent = None
+    if opts.agent is not None:
+        agent = planner.resolve_agent(opts.agent)
+        cases = [planner.with_agent(c, agent) for c in planner.select_cases(cases, opts.all_agent_cases)]
     if not cases:
         raise TlsimError(f"--filter {opts.filter!r} selects no case in {opts.cases}", "loosen the filter")
     by_name = {c.name: c for c in cases}
@@ -127,9 +135,10 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
         tail = f" ({'; '.join(r.get('reasons', []))[:160]})" if r["status"] != "pass" else ""
         say(f"  [{len(results)}/{len(cases)}] {r['status']:<7} {r['name']}  {r.get('wall_s', 0):.1f}s{tail}")
 
+    agent_arg = None if agent is None else str(agent)
     if todo:
         if opts.backend == "inline":
-            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure, opts.pipeline)
+            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure, opts.pipeline, agent_arg)
         elif opts.backend == "ray":
             backends.run_ray(
                 todo,
@@ -139,12 +148,17 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
                 opts.ray_address,
                 opts.video_on_failure,
                 opts.pipeline,
+                agent_arg,
             )
         else:
-            backends.run_local(todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure, opts.pipeline)
+            backends.run_local(
+                todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure, opts.pipeline, agent_arg
+            )
     ordered = [results[c.name] for c in cases if c.name in results]
     base = bl.load_baseline(opts.baseline)
-    regs = bl.regressions(ordered, base)
+    # The baseline holds stop_line's outcomes: a planner is compared with it, not gated by it.
+    regs = bl.regressions(ordered, base) if agent is None else []
+    unsafe = [] if agent is None else [u for u in map(planner.unsafe, ordered) if u]
     wall = time.perf_counter() - t0
     counts = {s: sum(r["status"] == s for r in ordered) for s in ("pass", "fail", "error", "skipped")}
     meta = {
@@ -153,10 +167,14 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
         "backend": opts.backend,
         "baseline": opts.baseline,
     }
+    if agent is not None:
+        rows = planner.comparison(ordered, base)
+        meta["planner"] = planner.comparison_markdown(rows, agent.name)
+        meta["planner_html"] = planner.comparison_html(rows, agent.name)
     report.write_junit(out / "junit.xml", ordered)
     report.write_markdown(out / "report.md", ordered, regs, meta)
     report.write_html(out / "report.html", out, ordered, regs, meta)
-    if opts.update_baseline and opts.baseline:
+    if opts.update_baseline and opts.baseline and agent is None:
         bl.write_baseline(opts.baseline, ordered, base)
         say(f"suite: baseline {opts.baseline} updated with {len(ordered)} cases")
-    return SuiteOutcome(ordered, regs, wall, len(todo), resumed)
+    return SuiteOutcome(ordered, regs, wall, len(todo), resumed, unsafe)

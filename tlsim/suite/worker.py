@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Optional
 
 import cv2
 import numpy as np
@@ -18,7 +19,7 @@ from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_bytes
 from tlsim.loop import EpisodeSpec, Resources, build, record
 from tlsim.loop.names import uses_backend, uses_camera
-from tlsim.suite import checks
+from tlsim.suite import checks, planner
 from tlsim.suite.case import METRICS, Case, check_expectation, load_case
 from tlsim.suite.scenario import Evidence, spec_from_case
 
@@ -51,17 +52,30 @@ def comparable(result: dict) -> dict:
     return {k: v for k, v in result.items() if k not in ("wall_s",)}
 
 
-def run_case_file(case_path: str, out: str, video_on_failure: bool = True, pipeline: str = "auto") -> dict:
+def run_case_file(
+    case_path: str, out: str, video_on_failure: bool = True, pipeline: str = "auto", agent: Optional[str] = None
+) -> dict:
     """Backend entry point: load the case at ``case_path`` and run it (see :func:`run_case`)."""
-    return run_case(load_case(case_path), Path(out), video_on_failure, pipeline)
+    return run_case(load_case(case_path), Path(out), video_on_failure, pipeline, agent)
 
 
-def run_case(case: Case, out: Path, video_on_failure: bool = True, pipeline: str = "auto") -> dict:
+def run_case(
+    case: Case, out: Path, video_on_failure: bool = True, pipeline: str = "auto", agent=None, agent_object=None
+) -> dict:
     """Run ``case``; never raises for a case's own problem (that is an ``error`` result).
 
-    ``pipeline``: the loop's :attr:`~tlsim.loop.EpisodeSpec.pipeline` (the same result either way).
+    Args:
+        pipeline: the loop's :attr:`~tlsim.loop.EpisodeSpec.pipeline` (the same result either way).
+        agent: an agent file to drive instead of the case's agent (the planner test kit,
+            :mod:`tlsim.suite.planner`): the case then passes on no red violation and no collision,
+            and its own expectations and checks become ``notes``.
+        agent_object: an agent instance to drive, in the same way (:mod:`tlsim.testing`).
     """
     t0 = time.perf_counter()
+    reference_expect = None
+    if agent is not None or agent_object is not None:
+        reference_expect = dict(case.spec.expect)
+        case = planner.with_agent(case, agent_object if agent_object is not None else Path(agent))
     spec = case.spec
     base = {
         "name": spec.name,
@@ -78,15 +92,19 @@ def run_case(case: Case, out: Path, video_on_failure: bool = True, pipeline: str
         "description": spec.description,
         "expect": dict(spec.expect),
     }
+    if reference_expect is not None:
+        base["agent"] = Path(spec.agent).name
+        base["reference_expect"] = reference_expect
     folder = case_dir(out, spec.name)
     try:
         episode = replace(spec_from_case(case, str(folder)), pipeline=pipeline)
         base["perception"] = episode.perception
         base["backend"] = episode.backend if uses_backend(episode.perception) else None
-        result = _episode(case, episode)
-        if result["status"] == FAIL and video_on_failure and uses_camera(episode.perception):
+        result = _episode(case, episode, agent_object, reference_expect)
+        if result["status"] == FAIL and video_on_failure and uses_camera(episode.perception) and agent_object is None:
             # Same seed, same episode: the rerun only adds the video a person needs to see the failure.
-            result = _episode(case, replace(episode, outputs=replace(episode.outputs, video=True)))
+            video = replace(episode, outputs=replace(episode.outputs, video=True))
+            result = _episode(case, video, None, reference_expect)
     except TlsimError as err:
         if "no trained weights" in str(err):
             return {**base, "status": SKIPPED, "reasons": [f"model not available: {err.problem}"], "wall_s": 0.0}
@@ -94,9 +112,9 @@ def run_case(case: Case, out: Path, video_on_failure: bool = True, pipeline: str
     return {**base, **result, "wall_s": round(time.perf_counter() - t0, 3)}
 
 
-def _episode(case: Case, episode: EpisodeSpec) -> dict:
+def _episode(case: Case, episode: EpisodeSpec, agent_object=None, reference_expect: Optional[dict] = None) -> dict:
     spec = case.spec
-    loop = build(episode, resources=resources())
+    loop = build(episode, agent=agent_object, resources=resources())
     ev = Evidence(loop.hdmap)
     title = f"{spec.name}: {loop.world.scene.name} seed {spec.seed} {spec.agent}/{episode.perception}"
     result, _ = record(loop, episode, hooks=[ev], title=title)
@@ -114,7 +132,11 @@ def _episode(case: Case, episode: EpisodeSpec) -> dict:
     reasons = [
         f"expected {k} {v}, got {metrics[k]}" for k, v in spec.expect.items() if not check_expectation(metrics[k], v)
     ]
-    reasons += [f"scenario does not exercise {k}: {c['detail']}" for k, c in exercised.items() if not c["ok"]]
+    notes = []
+    if reference_expect is None:
+        reasons += [f"scenario does not exercise {k}: {c['detail']}" for k, c in exercised.items() if not c["ok"]]
+    else:
+        notes = planner.planner_notes(reference_expect, metrics, exercised)
     artifacts = {}
     if ev.thumbnail is not None:
         _write_thumbnail(ev.thumbnail, Path(episode.outputs.folder) / "thumb.png")
@@ -130,6 +152,7 @@ def _episode(case: Case, episode: EpisodeSpec) -> dict:
     return {
         "status": "fail" if reasons else "pass",
         "reasons": reasons,
+        **({"notes": notes} if reference_expect is not None else {}),
         "metrics": metrics,
         "checks": exercised,
         "events": events,
