@@ -80,11 +80,10 @@ def run_case(
         tlsim.errors.ConfigError: no case of that name, or no such agent file.
     """
     # lazy: the plugin loads in every pytest session; the suite and the loop only when a case runs
-    from tlsim.suite import case as case_file
-    from tlsim.suite import planner, runner, worker
+    from tlsim.suite import case, planner, runner, worker
 
     folder = Path(cases) if cases is not None else runner.DEFAULT_CASES
-    by_name = {c.name: c for c in case_file.load_cases(folder)}
+    by_name = {c.name: c for c in case.load_cases(folder)}
     if name not in by_name:
         close = difflib.get_close_matches(name, by_name, n=1)
         hint = f"did you mean '{close[0]}'?" if close else f"see the cases under {folder}"

@@ -13,6 +13,8 @@ from tlsim.suite.case import load_cases
 from tlsim.suite.runner import DEFAULT_CASES
 
 ROOT = Path(__file__).resolve().parents[2]
+#: One cheap case (true signal states, no camera) with its stop_line baseline.
+KIT_CASES = Path(__file__).resolve().parent / "kit_cases"
 
 
 def suite(*args, cwd=ROOT):
@@ -57,17 +59,21 @@ def test_bad_agent_and_baseline_update_are_one_line_errors(tmp_path):
 
 def test_a_planner_that_runs_the_red_exits_nonzero_and_is_named(tmp_path):
     out = tmp_path / "kit"
-    proc = suite(
-        "--agent", "agents/ignore_lights.py", "--filter", "name:cross4_arrow_red_turning_ego", "--out", str(out)
-    )
+    proc = suite("--cases", str(KIT_CASES), "--agent", "agents/ignore_lights.py", "--out", str(out))
     assert proc.returncode == 1, proc.stderr
-    assert "UNSAFE cross4_arrow_red_turning_ego: red_violations 1" in proc.stdout
-    result = json.loads((out / "results" / "cross4_arrow_red_turning_ego.json").read_text())
+    assert "UNSAFE kit_cross4_arrow_red_truth: red_violations 1" in proc.stdout
+    result = json.loads((out / "results" / "kit_cross4_arrow_red_truth.json").read_text())
     assert result["agent"] == "ignore_lights.py" and result["reference_expect"]["red_violations"] == 0
     report = (out / "report.md").read_text()
     assert "Planner ignore_lights.py against stop_line" in report
-    assert "| cross4_arrow_red_turning_ego | fail | 1 / 0 |" in report  # planner's reds / stop_line's
+    assert "| kit_cross4_arrow_red_truth | fail | 1 / 0 |" in report  # planner's reds / stop_line's baseline
     assert "Planner ignore_lights.py against stop_line" in (out / "report.html").read_text()
+
+
+def test_stop_line_as_the_planner_exits_zero(tmp_path):
+    proc = suite("--cases", str(KIT_CASES), "--agent", "stop_line", "--out", str(tmp_path / "kit"))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "planner stop_line: no red violation, collision or error in 1 cases" in proc.stdout
 
 
 @pytest.mark.slow

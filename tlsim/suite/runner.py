@@ -96,17 +96,34 @@ def _previous(out: Path, case: Case) -> Optional[dict]:
     return r if r.get("digest") == case.digest and r.get("status") != "error" else None
 
 
+def _select(opts: SuiteOptions) -> tuple[list[Case], Optional[Path]]:
+    """The cases ``opts`` selects, and the planner file driving them (the test kit), if any."""
+    pred = compile_filter(opts.filter)
+    cases = [c for c in load_cases(opts.cases) if pred(c.spec)]
+    if opts.agent is None:
+        return cases, None
+    agent = planner.resolve_agent(opts.agent)
+    return [planner.with_agent(c, agent) for c in planner.select_cases(cases, opts.all_agent_cases)], agent
+
+
+def _dispatch(opts: SuiteOptions, todo: list, out: str, on_result, agent: Optional[str]) -> None:
+    """Run ``todo`` (``(name, case_path)`` pairs) on the backend ``opts`` names."""
+    if opts.backend == "inline":
+        backends.run_inline(todo, out, on_result, opts.video_on_failure, opts.pipeline, agent)
+    elif opts.backend == "ray":
+        backends.run_ray(
+            todo, out, opts.workers, on_result, opts.ray_address, opts.video_on_failure, opts.pipeline, agent
+        )
+    else:
+        backends.run_local(todo, out, opts.workers, on_result, opts.video_on_failure, opts.pipeline, agent)
+
+
 def run_suite(opts: SuiteOptions) -> SuiteOutcome:
     """Run the suite; returns results (in case order), regression lines and counts."""
     t0 = time.perf_counter()
     out = Path(opts.out)
     out.mkdir(parents=True, exist_ok=True)
-    pred = compile_filter(opts.filter)
-    cases = [c for c in load_cases(opts.cases) if pred(c.spec)]
-    agent = None
-    if opts.agent is not None:
-        agent = planner.resolve_agent(opts.agent)
-        cases = [planner.with_agent(c, agent) for c in planner.select_cases(cases, opts.all_agent_cases)]
+    cases, agent = _select(opts)
     if not cases:
         raise TlsimError(f"--filter {opts.filter!r} selects no case in {opts.cases}", "loosen the filter")
     by_name = {c.name: c for c in cases}
@@ -135,25 +152,8 @@ def run_suite(opts: SuiteOptions) -> SuiteOutcome:
         tail = f" ({'; '.join(r.get('reasons', []))[:160]})" if r["status"] != "pass" else ""
         say(f"  [{len(results)}/{len(cases)}] {r['status']:<7} {r['name']}  {r.get('wall_s', 0):.1f}s{tail}")
 
-    agent_arg = None if agent is None else str(agent)
     if todo:
-        if opts.backend == "inline":
-            backends.run_inline(todo, str(out.resolve()), on_result, opts.video_on_failure, opts.pipeline, agent_arg)
-        elif opts.backend == "ray":
-            backends.run_ray(
-                todo,
-                str(out.resolve()),
-                opts.workers,
-                on_result,
-                opts.ray_address,
-                opts.video_on_failure,
-                opts.pipeline,
-                agent_arg,
-            )
-        else:
-            backends.run_local(
-                todo, str(out.resolve()), opts.workers, on_result, opts.video_on_failure, opts.pipeline, agent_arg
-            )
+        _dispatch(opts, todo, str(out.resolve()), on_result, None if agent is None else str(agent))
     ordered = [results[c.name] for c in cases if c.name in results]
     base = bl.load_baseline(opts.baseline)
     # The baseline holds stop_line's outcomes: a planner is compared with it, not gated by it.

@@ -1,6 +1,7 @@
 """One SUMO simulation: start, step, read signals and vehicles, drive the ego from outside.
 
-This module is the only importer of libsumo and traci in tlsim. Two engines run a session, with
+This module and :mod:`tlsim.traffic.engines` (which starts them) are the only importers of libsumo
+and traci in tlsim. Two engines run a session, with
 the same API and the same results for the same command line:
 
 * **libsumo** runs SUMO inside this process (the fastest: no socket), and allows one simulation
@@ -14,24 +15,19 @@ the same API and the same results for the same command line:
 
 from __future__ import annotations
 
-import contextlib
-import io
 import itertools
 import math
 import os
-import socket
-import subprocess
-import tempfile
 from dataclasses import dataclass, replace
 from typing import Literal, Optional
 
-from tlsim import sumo_home
-from tlsim.errors import NetworkError, SceneError, TrafficError
+from tlsim.errors import SceneError, TrafficError
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.random_traffic import generate_random_traffic
 from tlsim.scenes.schema import EgoRoute
 from tlsim.seeding import sumo_seed
 from tlsim.signals import SignalState, states_from_sumo
+from tlsim.traffic import engines
 from tlsim.traffic.types import NextSignal, VehicleState, sumo_angle_to_yaw, yaw_to_sumo_angle
 
 #: Camera and control rate of tlsim: 15 Hz, the DTLD/NTLD frame rate. SUMO keeps time in
@@ -47,18 +43,6 @@ _active: Optional["TrafficSession"] = None
 #: libsumo was started before in this process: later sessions use ``load`` (see ``start``).
 _started_once = False
 _labels = itertools.count()
-
-
-def _libsumo():
-    import libsumo  # lazy: loading SUMO takes 0.45 s; tools that never simulate (maps, scene builds) skip it
-
-    return libsumo
-
-
-def _traci():
-    import traci  # lazy: only sessions beyond the first in a process use TraCI
-
-    return traci
 
 
 @dataclass(frozen=True)
@@ -112,6 +96,9 @@ class TrafficSession:
         self._ego_seen = False
         self._ego_arrived = False
         self._move_pending = False
+        self._per_step: dict = {}
+        self._tls_cache: Optional[tuple[str, ...]] = None
+        self._ego_min_gap: Optional[float] = None
         self._api = None
         self._consts = None
         self._label: Optional[str] = None
@@ -177,7 +164,7 @@ class TrafficSession:
         cmd = self.command_line()
         try:
             if use_libsumo:
-                ls = _libsumo()
+                ls = engines.libsumo()
                 # A second ``start`` after ``close`` can leave SUMO's option table half reset (seen after
                 # an episode with a collision: "This is not a string vector-option", then a segfault);
                 # ``load`` re-initialises it properly.
@@ -188,18 +175,16 @@ class TrafficSession:
                 _started_once = True
                 self._api, self._consts, self._label = ls, ls, None
             else:
-                self._api, self._consts = _start_traci(cmd, self._stderr_path())
+                self._api, self._consts = engines.start_traci(cmd)
                 self._label = f"tlsim-{os.getpid()}-{next(_labels)}"
         except Exception as err:  # libsumo and traci raise their own exception types
-            raise self._start_error(cmd, err, None if use_libsumo else self._stderr_path()) from None
-        finally:
-            if not use_libsumo:
-                with contextlib.suppress(OSError):
-                    os.unlink(self._stderr_path())
+            raise engines.start_error(self.scene.name, cmd, err) from None
         if use_libsumo:
             _active = self
         self._running = True
         self._known.clear()
+        self._per_step.clear()
+        self._tls_cache = self._ego_min_gap = None
         c = self._consts
         self._sub_vars = (c.VAR_POSITION3D, c.VAR_ANGLE, c.VAR_SPEED, c.VAR_LANE_ID)
         self._ego_seen = False
@@ -218,36 +203,6 @@ class TrafficSession:
         if not self._running:
             return None
         return "libsumo" if self._label is None else "traci"
-
-    def _stderr_path(self) -> str:
-        """Where a TraCI session's ``sumo`` process writes its stderr (read when it fails to start)."""
-        return os.path.join(tempfile.gettempdir(), f"tlsim-sumo-{os.getpid()}-{id(self)}.err")
-
-    def _start_error(self, cmd: list[str], err: BaseException, stderr_path: Optional[str]) -> NetworkError:
-        """The error for a failed start, with SUMO's own first complaint.
-
-        libsumo's exception says only "Could not parse commandline options" while SUMO printed the
-        option and value to stderr, so for libsumo the command line is rerun once in the ``sumo``
-        binary (it stops at the same point) to read that line; a TraCI process's stderr was kept.
-        """
-        if stderr_path is None:
-            detail = _sumo_complaint(cmd)
-        else:
-            try:
-                with open(stderr_path, encoding="utf-8", errors="replace") as f:
-                    detail = _first_error(f.read())
-            except OSError:
-                detail = ""
-        detail = detail or _first_line(err)
-        if "option" in detail.lower():
-            return NetworkError(
-                f"SUMO rejected its command line for scene {self.scene.name}: {detail}",
-                "check the value tlsim passed for that option (SessionConfig / the scene's sumo settings)",
-            )
-        return NetworkError(
-            f"SUMO could not load scene {self.scene.name}: {detail}",
-            "check the network and route files named in the message",
-        )
 
     def close(self) -> None:
         """Stop SUMO; safe to call twice."""
@@ -291,7 +246,11 @@ class TrafficSession:
     def time_s(self) -> float:
         """Current simulation time [s]."""
         self._require_running()
-        return self._api.simulation.getTime()
+        # Time and the ego's presence change only with a step: read once per step (over TraCI
+        # each read is a socket round trip).
+        if "t" not in self._per_step:
+            self._per_step["t"] = self._api.simulation.getTime()
+        return self._per_step["t"]
 
     @property
     def step_length_s(self) -> float:
@@ -303,12 +262,14 @@ class TrafficSession:
         """Advance one step; returns the new time [s]. SUMO errors become :class:`TrafficError`."""
         self._require_running()
         ls = self._api
+        self._per_step.clear()
         try:
             ls.simulationStep()
             self._move_pending = False
         except Exception as err:
             raise TrafficError(
-                f"SUMO step failed at t={self.time_s:.2f}s: {_first_line(err)}", "restart the session (reset the env)"
+                f"SUMO step failed at t={self.time_s:.2f}s: {engines.first_line(err)}",
+                "restart the session (reset the env)",
             ) from None
         # One subscription per vehicle: all states then come back in a single call per step.
         for vid in ls.simulation.getDepartedIDList():
@@ -321,22 +282,19 @@ class TrafficSession:
             if EGO_ID in ls.vehicle.getIDList():
                 self._ego_seen = True
                 self._configure_ego()
-            elif (
-                ls.simulation.getTime() > self.ego_spec.depart_s + 1.0
-                and EGO_ID not in ls.simulation.getPendingVehicles()
-            ):
+            elif self.time_s > self.ego_spec.depart_s + 1.0 and EGO_ID not in ls.simulation.getPendingVehicles():
                 raise TrafficError(
                     f"the ego could not depart on lane {self.ego_spec.start_lane} at t={self.ego_spec.depart_s}s "
                     "(SUMO dropped it, e.g. its depart speed exceeds what the lanes ahead allow)",
                     "lower ego.depart_speed_mps or move ego.depart_pos_m",
                 )
-        return ls.simulation.getTime()
+        return self.time_s
 
     # ------------------------------------------------------------------ signals
     def tls_ids(self) -> list[str]:
         """Ids of all traffic lights."""
         self._require_running()
-        return list(self._api.trafficlight.getIDList())
+        return list(self._tls_id_list())
 
     def tls_state_string(self, tls_id: str) -> str:
         """SUMO's state string of ``tls_id``: one character per link index."""
@@ -355,7 +313,13 @@ class TrafficSession:
         """State strings of every traffic light, keyed by id."""
         self._require_running()
         tl = self._api.trafficlight
-        return {t: tl.getRedYellowGreenState(t) for t in tl.getIDList()}
+        return {t: tl.getRedYellowGreenState(t) for t in self._tls_id_list()}
+
+    def _tls_id_list(self) -> tuple[str, ...]:
+        # A network's traffic lights do not change during a run.
+        if self._tls_cache is None:
+            self._tls_cache = tuple(self._api.trafficlight.getIDList())
+        return self._tls_cache
 
     def set_signal_state(self, tls_id: str, state: str) -> None:
         """Force ``tls_id`` to show ``state`` (one SUMO character per link) until its program is set again.
@@ -459,7 +423,11 @@ class TrafficSession:
         """True while the ego is in the network (after insertion, before arrival)."""
         if not self._running:
             return False
-        return self._ego_seen and not self._ego_arrived and EGO_ID in self._api.vehicle.getIDList()
+        if not (self._ego_seen and not self._ego_arrived):
+            return False
+        if "present" not in self._per_step:
+            self._per_step["present"] = EGO_ID in self._api.vehicle.getIDList()
+        return self._per_step["present"]
 
     @property
     def ego_arrived(self) -> bool:
@@ -497,7 +465,7 @@ class TrafficSession:
             self._move_pending = True
             veh.setSpeed(EGO_ID, max(0.0, float(speed_mps)))
         except Exception as err:
-            raise TrafficError(f"move_ego failed: {_first_line(err)}", "keep the ego near its route") from None
+            raise TrafficError(f"move_ego failed: {engines.first_line(err)}", "keep the ego near its route") from None
 
     def ego_leader(self, look_ahead_m: float = 150.0) -> Optional[tuple[str, float, float]]:
         """The vehicle ahead of the ego on its route: ``(id, bumper-to-bumper gap [m], speed [m/s])``, or ``None``."""
@@ -508,8 +476,13 @@ class TrafficSession:
         if not found or not found[0]:
             return None
         # SUMO reports the gap minus the follower's minGap; add it back for bumper to bumper.
-        gap = float(found[1]) + float(veh.getMinGap(EGO_ID))
-        return found[0], gap, float(veh.getSpeed(found[0]))
+        if self._ego_min_gap is None:
+            self._ego_min_gap = float(veh.getMinGap(EGO_ID))
+        gap = float(found[1]) + self._ego_min_gap
+        # The leader's speed this step is in its subscription (no round trip over TraCI).
+        sub = veh.getSubscriptionResults(found[0])
+        speed = sub.get(self._sub_vars[2]) if sub else None
+        return found[0], gap, float(veh.getSpeed(found[0]) if speed is None else speed)
 
     def ego_follower(self, look_back_m: float = 100.0) -> Optional[tuple[str, float, float]]:
         """The vehicle behind the ego on its lane: ``(id, gap [m], speed [m/s])``, or ``None``."""
@@ -611,78 +584,7 @@ class TrafficSession:
             raise TrafficError("the SUMO session is not running", "call start() first (or use it as a context manager)")
 
 
-def _first_line(err: BaseException) -> str:
-    text = str(err).strip() or type(err).__name__
-    return text.splitlines()[0]
-
-
 def is_sumo_error(err: BaseException) -> bool:
     """True for libsumo's and traci's own exception types (TraCIException, FatalTraCIError)."""
     module = type(err).__module__
     return module.startswith("libsumo") or module.startswith("traci")
-
-
-def _sumo_complaint(cmd: list[str], timeout_s: float = 60.0) -> str:
-    """SUMO's first ``Error:`` line for ``cmd``, run in the binary, or ``""``.
-
-    Only called after a start failed, so the run stops at the failing option or file; ``--end 0``
-    bounds it if the binary starts where libsumo did not.
-    """
-    try:
-        proc = subprocess.run(
-            [str(sumo_home.binary("sumo")), *cmd[1:], "--end", "0"],
-            capture_output=True,
-            text=True,
-            timeout=timeout_s,
-            env=sumo_home.environment(),
-        )
-    except Exception:  # a diagnosis only: it must never hide the failure it explains
-        return ""
-    return _first_error(proc.stderr + proc.stdout)
-
-
-def _first_error(text: str) -> str:
-    """The first ``Error:`` message in SUMO's output (with its continuation line), or ``""``."""
-    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-    for i, line in enumerate(lines):
-        if line.startswith("Error:"):
-            msg = line[len("Error:") :].strip()
-            # "While processing option 'seed':" continues with the value on the next line.
-            if msg.endswith(":") and i + 1 < len(lines):
-                msg = f"{msg} {lines[i + 1]}"
-            return msg
-    return ""
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
-
-
-def _start_traci(cmd: list[str], stderr_path: str, connect_timeout_s: float = 60.0):
-    """Start the ``sumo`` binary on ``cmd`` with a TraCI port; returns ``(connection, constants)``.
-
-    The connection is not put in traci's global pool (no label), so sessions never switch each
-    other's connection. Polling every 20 ms instead of traci.start's 1 s saves a second per reset.
-    """
-    traci = _traci()
-    wait_s = 0.02
-    with open(stderr_path, "wb") as err:
-        proc = subprocess.Popen(
-            [str(sumo_home.binary("sumo")), *cmd[1:], "--remote-port", str(_free_port())],
-            stdout=subprocess.DEVNULL,
-            stderr=err,
-            env=sumo_home.environment(),
-        )
-    port = int(proc.args[-1])
-    try:
-        # traci prints each retry to stdout; a user's script should not see them.
-        with contextlib.redirect_stdout(io.StringIO()):
-            conn = traci.connect(port, int(connect_timeout_s / wait_s), "localhost", proc, wait_s)
-    except BaseException:
-        if proc.poll() is None:
-            proc.kill()
-        proc.wait()
-        raise
-    return conn, traci.constants
