@@ -376,6 +376,7 @@ def test_score_formula_and_summary_over_three_approaches(hdmap):
         "collisions",
         "hard_brakes",
         "route_completion",
+        "margins",
         "events",
     }
     assert (s["red_violations"], s["amber_violations"], s["false_stops"], s["collisions"]) == (1, 1, 1, 1)
@@ -404,3 +405,54 @@ def test_bad_config_and_samples_are_clear_errors(hdmap):
 def test_event_to_dict_round_trips():
     e = Event(1.5, "red_violation", 4.8, -13.6, "C", 10, "RED", "why", "S_in_1")
     assert Event(**e.to_dict()) == e
+
+
+# ---------------------------------------------------------------- margins (tlsim.judge.margins)
+def margins(hdmap, samples):
+    judge = Judge(hdmap)
+    run(judge, samples)
+    return judge.summary()["margins"], judge.summary()
+
+
+def test_red_margin_is_negative_exactly_on_a_red_violation(hdmap):
+    stop, s = margins(hdmap, build(S_IN_1, approach_and_stop(-2.0), RED))
+    assert s["red_violations"] == 0 and stop["red_margin_m"] == pytest.approx(2.0, abs=0.3)
+    near, _ = margins(hdmap, build(S_IN_1, approach_and_stop(-0.4), RED))
+    assert 0.0 <= near["red_margin_m"] < stop["red_margin_m"]  # closer to the line: a smaller margin
+    runs, s = margins(hdmap, build(S_IN_1, cruise(-60, 30, 10.0), RED))
+    assert s["red_violations"] == 1 and runs["red_margin_m"] == pytest.approx(-(10.0**2) / (2 * 6.0), rel=1e-3)
+    creep, s = margins(hdmap, build(S_IN_1, approach_and_stop(1.0), RED))
+    assert s["red_violations"] == 1 and runs["red_margin_m"] < creep["red_margin_m"] < 0.0
+    green, _ = margins(hdmap, build(S_IN_1, cruise(-60, 30, 10.0), GREEN_NS))
+    assert green["red_margin_m"] is None and green["amber_margin_m"] is None
+
+
+def test_a_red_that_turns_green_in_time_leaves_a_zero_margin_not_a_violation(hdmap):
+    # at 10 m/s from 60 m the ego cannot stop at b_max 6 within the last 8 m, but the light turns green first
+    states = lambda k, u: RED if u < -5.0 else GREEN_NS
+    m, s = margins(hdmap, build(S_IN_1, cruise(-60, 30, 10.0), states))
+    assert s["red_violations"] == 0 and m["red_margin_m"] == 0.0
+
+
+def test_amber_margin_is_the_depth_inside_the_dilemma_zone(hdmap):
+    inside, s = margins(hdmap, build(S_IN_1, cruise(-60, 30, 13.0), lambda k, u: GREEN_NS if u < -15 else YELLOW_NS))
+    bound = 13.0 * 1.0 + 13.0**2 / 6.0
+    assert s["amber_violations"] == 0 and inside["amber_margin_m"] == pytest.approx(bound - 15.0, abs=1.5)
+    assert inside["dilemma_zone_s"] == pytest.approx(15.0 / 13.0, abs=0.15)
+    outside, s = margins(hdmap, build(S_IN_1, cruise(-120, 30, 13.0), lambda k, u: GREEN_NS if u < -80 else YELLOW_NS))
+    assert s["amber_violations"] == 1 and outside["amber_margin_m"] == pytest.approx(bound - 80.0, abs=1.5)
+
+
+def test_false_stop_margin_counts_down_the_grace_time(hdmap):
+    standing = [(-10.0, 0.0, 0.0)] * int(2.0 / DT) + [(-10.0 + 0.3 * k, 3.0, 1.0) for k in range(5)]
+    short, s = margins(hdmap, build(S_IN_1, standing, GREEN_NS))
+    assert s["false_stops"] == 0 and 0.9 < short["false_stop_margin_s"] < 1.2  # pulled away after ~2 of 3 s
+    long, s = margins(hdmap, build(S_IN_1, [(-10.0, 0.0, 0.0)] * int(5.0 / DT), GREEN_NS))
+    assert s["false_stops"] == 1 and long["false_stop_margin_s"] <= 0.0
+
+
+def test_gap_margin_is_the_closest_approach_and_a_collision_is_at_most_zero(hdmap):
+    m, _ = margins(hdmap, far_samples(leader_gaps=[9.0, 4.0, 6.0]))
+    assert m["gap_margin_m"] == pytest.approx(4.0)
+    m, s = margins(hdmap, far_samples(collisions=[False, True], leader_gaps=[3.0, 2.0]))
+    assert s["collisions"] == 1 and m["gap_margin_m"] <= 0.0

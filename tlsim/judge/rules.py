@@ -16,6 +16,7 @@ from tlsim.ego.idm import can_stop
 from tlsim.hdmap.map import HDMap, lane_position
 from tlsim.hdmap.model import Link, NextStop
 from tlsim.judge.geometry import LaneLocator, StopLineTable
+from tlsim.judge.margins import MarginTracker
 from tlsim.judge.schema import Event, EventKind, JudgeConfig, JudgeError, JudgeSample
 from tlsim.signals import SignalState
 
@@ -69,6 +70,7 @@ class Judge:
         self.config = config
         self._lines = StopLineTable(hdmap)
         self._locator: Optional[LaneLocator] = None  # built on first need: most loops always know the lane
+        self._margins = MarginTracker(config.b_max_mps2)
         self.reset()
 
     # ------------------------------------------------------------------ public API
@@ -82,6 +84,8 @@ class Judge:
         self._braking = False
         self._in_contact = False
         self._completion = 0.0
+        self._dt = 0.0
+        self._margins.reset()
 
     @property
     def events(self) -> list[Event]:
@@ -119,6 +123,7 @@ class Judge:
             "collisions": self.count("collision"),
             "hard_brakes": self.count("hard_brake"),
             "route_completion": self._completion,
+            "margins": self._margins.summary(),
             "events": [e.to_dict() for e in self._events],
         }
 
@@ -130,6 +135,7 @@ class Judge:
         """
         self._check(sample)
         self._advance_route(sample)
+        self._dt = sample.t_s - self._prev.t_s if self._prev is not None else 0.0
         new: list[Event] = []
         if self._prev is not None:
             new.extend(self._judge_crossings(self._prev, sample))
@@ -245,10 +251,11 @@ class Judge:
             after = self._movement(lane_id, next_edge, cur.tls_states)
             m = max(before, after, key=lambda mv: _RESTRICTIVENESS[mv.state])
             t = prev.t_s + frac * (cur.t_s - prev.t_s)
-            out.append(self._crossing_event(t, q, lane_id, m, p))
+            v = prev.speed_mps + frac * (cur.speed_mps - prev.speed_mps)
+            out.append(self._crossing_event(t, q, lane_id, m, p, v))
         return out
 
-    def _crossing_event(self, t: float, q: np.ndarray, lane_id: str, m: _Movement, p: _Pass) -> Event:
+    def _crossing_event(self, t: float, q: np.ndarray, lane_id: str, m: _Movement, p: _Pass, v_mps: float) -> Event:
         c = self.config
         where = f"crossed {lane_id}'s stop line towards {m.next_edge or '(route ends)'}"
         if m.how == "approach":
@@ -259,6 +266,7 @@ class Judge:
             where += " (route does not continue here: judged by the lane's own links)"
         if m.state.stops_traffic:
             kind, detail = "red_violation", f"{where} on {m.state.name}"
+            self._margins.red_crossing(v_mps)
         elif m.state == SignalState.YELLOW:
             onset = p.yellow_onset
             if onset is None:
@@ -266,6 +274,7 @@ class Judge:
             else:
                 t_on, d_on, v_on, observed = onset
                 bound = v_on * c.t_reaction_s + v_on**2 / (2.0 * c.b_comf_mps2)
+                self._margins.yellow_crossing(bound, d_on)
                 numbers = (
                     f"at yellow {'onset' if observed else 'first seen'} t={t_on:.2f} s: "
                     f"d={d_on:.1f} m, v={v_on:.1f} m/s, v*t_r+v^2/2b={bound:.1f} m"
@@ -310,10 +319,21 @@ class Judge:
             return edge  # back behind a line already crossed (a wiggle): judged once, at the crossing
         m = self._movement(lane_id if on_approach else ns.lane_id, self._edge(ns.link.to_lane), s.tls_states)
         self._track_phase(p, m.state, s.t_s, ns.distance_m, s.speed_mps)
+        self._track_margins(s, m.state, ns.distance_m)
         for event in (self._correct_stop(s, p, m, ns), self._false_stop(s, p, m, ns)):
             if event is not None:
                 out.append(event)
         return edge
+
+    def _track_margins(self, s: JudgeSample, state: SignalState, d_m: float) -> None:
+        """The red margin and the dilemma-zone time at the line ahead, ``d_m`` [m] away."""
+        c = self.config
+        if state.stops_traffic:
+            self._margins.at_red(d_m, s.speed_mps)
+        elif (
+            state == SignalState.YELLOW and d_m > 0.0 and not can_stop(d_m, s.speed_mps, c.t_reaction_s, c.b_comf_mps2)
+        ):
+            self._margins.dilemma_zone_s += self._dt
 
     @staticmethod
     def _track_phase(p: _Pass, state: SignalState, t_s: float, d_m: float, v_mps: float) -> None:
@@ -364,15 +384,16 @@ class Judge:
         """The pass's first near-halt before a line green for the grace time, with no leader close ahead."""
         c = self.config
         d = ns.distance_m
-        if not (
+        slow_at_green = (
             m.state == SignalState.GREEN
-            and not p.false_stop
             and s.speed_mps < c.false_stop_speed_mps
             and 0.0 <= d <= c.false_stop_range_m
             and not (s.leader_gap_m is not None and s.leader_gap_m <= c.false_stop_leader_m)
             and p.green_since_s is not None
-            and s.t_s - p.green_since_s >= c.false_stop_grace_s
-        ):
+        )
+        if slow_at_green:
+            self._margins.slow_on_green(c.false_stop_grace_s, s.t_s - p.green_since_s)
+        if not (slow_at_green and not p.false_stop and s.t_s - p.green_since_s >= c.false_stop_grace_s):
             return None
         p.false_stop = True
         tls_id, index = (m.link.tls_id, m.link.index) if m.link else ("", -1)
@@ -420,6 +441,7 @@ class Judge:
             )
         elif self._braking and s.accel_mps2 > -(c.hard_brake_mps2 - c.hard_brake_hysteresis_mps2):
             self._braking = False
+        self._margins.leader_gap(s.leader_gap_m, bool(s.collision))
         overlap = c.leader_overlap_is_collision and s.leader_gap_m is not None and s.leader_gap_m < 0.0
         contact = bool(s.collision) or overlap
         if contact and not self._in_contact:

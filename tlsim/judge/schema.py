@@ -77,6 +77,8 @@ class JudgeConfig:
         false_stop_leader_m: a leader within this gap excuses a slow ego [m].
         false_stop_grace_s: the state must have been green this long first [s].
         hard_brake_mps2: deceleration above this is hard braking [m/s^2].
+        b_max_mps2: the hardest the ego can brake [m/s^2]: the red margin's stopping distance
+            (:mod:`tlsim.judge.margins`).
         hard_brake_hysteresis_mps2: an episode ends when the deceleration falls this far below
             ``hard_brake_mps2`` [m/s^2].
         lateral_margin_m: how far outside a stop line's segment a crossing still counts [m].
@@ -98,6 +100,7 @@ class JudgeConfig:
     false_stop_leader_m: float = 40.0
     false_stop_grace_s: float = 3.0
     hard_brake_mps2: float = 4.0
+    b_max_mps2: float = 6.0
     hard_brake_hysteresis_mps2: float = 1.0
     lateral_margin_m: float = 1.0
     max_jump_m: float = 30.0

@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from tlsim.fsutil import atomic_write_text
+from tlsim.judge.margins import episode_margins
 from tlsim.loop.closed_loop import ClosedLoop, EpisodeResult, StepRecord
 from tlsim.loop.frames import materialize
 from tlsim.loop.names import uses_backend
@@ -173,6 +174,7 @@ def episode_report(spec: EpisodeSpec, result: EpisodeResult, loop: ClosedLoop) -
         "selector_accuracy": result.selector["accuracy"],
         "false_go_frames": result.selector["false_go_frames"],
         "green_start_delay_median_s": result.selector["green_start_delay_median_s"],
+        "margins": episode_margins(s, result.selector),
         "selector": result.selector,
         "sim_s": round(result.sim_s, 3),
         "wall_s": round(result.wall_s, 3),

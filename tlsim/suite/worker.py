@@ -17,6 +17,7 @@ import numpy as np
 
 from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_bytes
+from tlsim.judge.margins import episode_margins
 from tlsim.loop import EpisodeSpec, Resources, build, record
 from tlsim.loop.names import uses_backend, uses_camera
 from tlsim.suite import checks, planner
@@ -127,6 +128,7 @@ def _episode(case: Case, episode: EpisodeSpec, agent_object=None, reference_expe
     metrics["selector_accuracy"] = None if acc is None else round(float(acc), 6)
     metrics["green_start_delay_median_s"] = result.selector.get("green_start_delay_median_s")
     metrics["selector_accuracy_by_distance"] = accuracy_by_distance(result.selector)
+    metrics["margins"] = episode_margins(s, result.selector)
     loc_errors = [r.loc_error for r in result.records]
     exercised = checks.evaluate(spec, result.records, s["events"], loop.hdmap, loop.first_stop, loc_errors, ev)
     reasons = [
