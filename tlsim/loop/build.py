@@ -155,6 +155,7 @@ def build(
         rig=rig,
         frames=frames,
         removed_signals=frozenset(spec.removed_signals),
+        leader=spec.leader,
     )
     owned = res if resources is None and workers is not None else None
     return ClosedLoop(world, agent, sensing, keep_frames=spec.outputs.keep_frames, workers=workers, owned=owned)
@@ -210,6 +211,8 @@ def resolve_conditions(spec: EpisodeSpec, scene: Scene, hdmap: HDMap, ego: EgoRo
         cond = load_conditions(spec.conditions, cond, lane.heading_at_end() if lane is not None else 0.0)
     if spec.localization_noise is not None:
         cond = replace(cond, localization_noise=spec.localization_noise)
+    if spec.condition_tweaks is not None:
+        cond = spec.condition_tweaks.apply(cond)
     return cond
 
 

@@ -45,6 +45,7 @@ from tlsim.scenes.schema import Conditions, EgoRoute
 from tlsim.selector import EgoLaneSelector, SelectorConfig, SelectorOutput, SelectorStats
 from tlsim.selector.falsego import false_go_cause, is_false_go
 from tlsim.signals import SignalState
+from tlsim.traffic.leader import LeaderSpec
 from tlsim.traffic.session import SessionConfig, TrafficSession, is_sumo_error
 
 #: The selector's accuracy is scored on frames with the stop line at most this far ahead [m].
@@ -78,6 +79,7 @@ class EpisodeWorld:
         frames: render camera frames.
         removed_signals: traffic lights whose heads the selector's map lacks (the world still
             shows them and the judge still scores them).
+        leader: a scripted vehicle ahead of the ego (:mod:`tlsim.traffic.leader`), or ``None``.
     """
 
     scene: Scene
@@ -91,6 +93,7 @@ class EpisodeWorld:
     rig: Rig = field(default_factory=wide_rig)
     frames: bool = False
     removed_signals: frozenset = frozenset()
+    leader: Optional[LeaderSpec] = None
 
 
 @dataclass
@@ -163,7 +166,7 @@ class ClosedLoop:
                 "this loop's worker processes were shut down (by close(), or a worker died)",
                 "build a new loop, or pass resources=Resources() to build() to keep workers across episodes",
             )
-        self.session = TrafficSession(w.scene, SessionConfig(seed=w.seed), ego=w.ego).start()
+        self.session = TrafficSession(w.scene, SessionConfig(seed=w.seed), ego=w.ego, leader=w.leader).start()
         if w.frames:
             try:
                 self.frames = self.workers.frames(w) if self.workers is not None else LocalFrames(self._renderer())

@@ -16,7 +16,8 @@ from tlsim.errors import ConfigError
 from tlsim.loop.names import BACKENDS, PERCEPTIONS, is_plugin
 from tlsim.recognition.pipeline import POLICIES, PipelineConfig
 from tlsim.render.rig import Rig, parse_cameras
-from tlsim.scenes.schema import LocalizationNoise, Occluder
+from tlsim.scenes.schema import ConditionTweaks, LocalizationNoise, Occluder
+from tlsim.traffic.leader import LeaderSpec
 
 RENDERERS = ("auto", "egl", "tiny")
 CHIPS = ("rv1126", "rv1126b")
@@ -105,6 +106,7 @@ class EpisodeSpec:
         noise_params: the ``noisy`` model's parameter JSON (``None``: the shipped fit).
         conditions: a preset name or a conditions YAML file (``None``: the scene's).
         localization_noise: replaces the conditions' localization error model.
+        condition_tweaks: single condition values set last (:class:`~tlsim.scenes.schema.ConditionTweaks`).
         seed: drives SUMO, conditions, rendering, sensor noise and localization.
         duration_s: seconds after the ego departs (``None``: the scene's).
         renderer: ``auto``, ``egl`` or ``tiny``.
@@ -116,7 +118,9 @@ class EpisodeSpec:
         ego: overrides of the ego route's fields.
         occluders: occluders added to the scene's.
         extra_routes: SUMO route files added to the scene's (before them).
-        traffic_scale: SUMO ``--scale`` of the scene's demand (``None``: the scene's).
+        traffic_scale: SUMO ``--scale`` of the scene's demand (``None``: the scene's; 0: none).
+        leader: a scripted vehicle ahead of the ego that runs the light or stops hard
+            (:class:`~tlsim.traffic.leader.LeaderSpec`; ``None``: none).
         frames: render camera frames even when the perception needs none (``None``: when it does).
         pipeline: ``auto`` (render, and run ViTLR, in worker processes whenever frames are
             rendered), ``on`` or ``off`` (one process, one stage after the other). Both give the
@@ -141,6 +145,7 @@ class EpisodeSpec:
     noise_params: Optional[str] = None
     conditions: Optional[str] = None
     localization_noise: Optional[LocalizationNoise] = None
+    condition_tweaks: Optional[ConditionTweaks] = None
     seed: int = 0
     duration_s: Optional[float] = None
     renderer: str = "auto"
@@ -152,6 +157,7 @@ class EpisodeSpec:
     occluders: tuple[Occluder, ...] = ()
     extra_routes: tuple[str, ...] = ()
     traffic_scale: Optional[float] = None
+    leader: Optional[LeaderSpec] = None
     frames: Optional[bool] = None
     pipeline: str = "auto"
     cameras: Any = None
@@ -201,8 +207,8 @@ class EpisodeSpec:
             bad(f"ego source '{self.ego_source}' is unknown", f"use one of: {', '.join(EGO_SOURCES)}")
         if not self.ego_approach_m > 0:
             bad(f"ego approach {self.ego_approach_m} m is not positive", "pass an approach length in metres > 0")
-        if self.traffic_scale is not None and not self.traffic_scale > 0:
-            bad(f"traffic scale {self.traffic_scale} is not positive", "pass a demand multiplier > 0")
+        if self.traffic_scale is not None and not self.traffic_scale >= 0:
+            bad(f"traffic scale {self.traffic_scale} is negative", "pass a demand multiplier >= 0 (0: no traffic)")
         if self.conditions is not None and (not isinstance(self.conditions, str) or not self.conditions):
             bad(
                 f"conditions {self.conditions!r} is not a preset name or a YAML path",

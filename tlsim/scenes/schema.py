@@ -7,7 +7,7 @@ says ``_deg`` and radians where it says ``_rad``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal, Optional
 
 from tlsim.errors import ConfigError
@@ -272,6 +272,43 @@ class Conditions:
         if self.jpeg_quality is not None and not 1 <= self.jpeg_quality <= 100:
             raise ValueError("jpeg_quality must be 1..100")
 
+
+
+@dataclass(frozen=True)
+class ConditionTweaks:
+    """Single condition values set on top of a scene's conditions and preset (suite cases, the search).
+
+    Attributes (``None`` leaves the value as it is):
+        time_of_day_h: local solar time [h] (22.5 is night).
+        ev_offset: added to the exposure's ``ev_mean`` [EV stops]; the exposure becomes constant.
+        sun_azimuth_deg, sun_elevation_deg: the sun's direction [deg].
+        flicker_duty: LED PWM duty cycle in (0, 1] (flicker on at its ``pwm_hz``).
+    """
+
+    time_of_day_h: Optional[float] = None
+    ev_offset: Optional[float] = None
+    sun_azimuth_deg: Optional[float] = None
+    sun_elevation_deg: Optional[float] = None
+    flicker_duty: Optional[float] = None
+
+    def apply(self, cond: "Conditions") -> "Conditions":
+        """``cond`` with these values set."""
+        if self.time_of_day_h is not None:
+            cond = replace(cond, time_of_day_h=float(self.time_of_day_h))
+        if self.ev_offset is not None:
+            ev = cond.exposure.ev_mean + float(self.ev_offset)
+            cond = replace(cond, exposure=replace(cond.exposure, mode="constant", ev_mean=ev))
+        if self.sun_azimuth_deg is not None or self.sun_elevation_deg is not None:
+            az = cond.sun.azimuth_deg if self.sun_azimuth_deg is None else float(self.sun_azimuth_deg)
+            el = cond.sun.elevation_deg if self.sun_elevation_deg is None else float(self.sun_elevation_deg)
+            cond = replace(cond, sun=SunSpec(azimuth_deg=az, elevation_deg=el))
+        if self.flicker_duty is not None:
+            cond = replace(cond, led_flicker=replace(cond.led_flicker, enabled=True, duty=float(self.flicker_duty)))
+        return cond
+
+    @property
+    def empty(self) -> bool:
+        return all(v is None for v in vars(self).values())
 
 @dataclass(frozen=True)
 class SceneSpec:

@@ -22,6 +22,8 @@ is an error naming the key, the file and the closest valid key). Example::
     exercises: {arrival: red}          # checked from the episode: the case tests what it says
     cameras: rig                       # wide, rig (wide + telephoto), wide,tele; default: the scene's
     camera_mode: select                # with a rig: select (one camera per frame by the map) or both
+    leader: {behaviour: runs_red, gap_m: 20}   # a vehicle ahead that runs_red, runs_yellow or stops_hard
+    traffic_scale: 0.5                 # SUMO --scale of the scene's traffic (0: none)
     expect: {red_violations: 0, stopped_correctly: ">=1"}
 
 Times are seconds, distances metres.
@@ -41,10 +43,12 @@ from tlsim.config import from_dict, load_yaml
 from tlsim.errors import ConfigError
 from tlsim.loop.names import canonical_perception
 from tlsim.loop.spec import EgoOverride
-from tlsim.scenes.schema import LocalizationNoise, Occluder
+from tlsim.scenes.schema import ConditionTweaks, LocalizationNoise, Occluder
+from tlsim.traffic.leader import LeaderSpec
 
 #: Condition groups of the matrix report (the rows' second key).
-GROUPS = ("nominal", "neighbour", "occlusion", "lighting", "localization", "edge")
+#: ``found``: cases written by a search (:mod:`tlsim.search`), kept visible as a class.
+GROUPS = ("nominal", "neighbour", "occlusion", "lighting", "localization", "edge", "found")
 
 #: Metrics an ``expect`` entry may name (counts from the judge, plus score and completion in 0..1,
 #: and the selector's false-go frames: :mod:`tlsim.selector.falsego`). A result's metrics also
@@ -74,10 +78,24 @@ class CaseConditions:
     Attributes:
         preset: ``day``, ``night``, ``glare``, ... applied on top of the scene's conditions.
         localization_noise: replaces the scene's model (keys not given take their defaults).
+        time_of_day_h, ev_offset, sun_azimuth_deg, sun_elevation_deg, flicker_duty: single values
+            set after the preset (:class:`~tlsim.scenes.schema.ConditionTweaks`).
     """
 
     preset: Optional[str] = None
     localization_noise: Optional[LocalizationNoise] = None
+    time_of_day_h: Optional[float] = None
+    ev_offset: Optional[float] = None
+    sun_azimuth_deg: Optional[float] = None
+    sun_elevation_deg: Optional[float] = None
+    flicker_duty: Optional[float] = None
+
+    def tweaks(self) -> Optional[ConditionTweaks]:
+        """The single values as :class:`ConditionTweaks`, or ``None`` when none is set."""
+        t = ConditionTweaks(
+            self.time_of_day_h, self.ev_offset, self.sun_azimuth_deg, self.sun_elevation_deg, self.flicker_duty
+        )
+        return None if t.empty else t
 
 
 @dataclass(frozen=True)
@@ -136,7 +154,7 @@ class CaseSpec:
     perception: str = "gt-boxes"
     perception_args: dict[str, Any] = field(default_factory=dict)
     backend: str = "rknn"
-    group: Literal["nominal", "neighbour", "occlusion", "lighting", "localization", "edge"] = "nominal"
+    group: Literal["nominal", "neighbour", "occlusion", "lighting", "localization", "edge", "found"] = "nominal"
     tags: tuple[str, ...] = ()
     fast: bool = False
     duration_s: Optional[float] = None
@@ -148,6 +166,8 @@ class CaseSpec:
     exercises: Exercises = field(default_factory=Exercises)
     cameras: Optional[str] = None
     camera_mode: str = "select"
+    leader: Optional[LeaderSpec] = None
+    traffic_scale: Optional[float] = None
 
     def __post_init__(self) -> None:
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", self.name):

@@ -60,6 +60,7 @@ def spec_from_case(case: Case, folder: str, video: bool = False) -> EpisodeSpec:
         backend=s.backend,
         conditions=s.conditions.preset,
         localization_noise=s.conditions.localization_noise,
+        condition_tweaks=s.conditions.tweaks(),
         seed=s.seed,
         duration_s=s.duration_s,
         removed_signals=s.map.remove_signals,
@@ -68,6 +69,8 @@ def spec_from_case(case: Case, folder: str, video: bool = False) -> EpisodeSpec:
         extra_routes=tuple(extra),
         cameras=s.cameras,
         camera_mode=s.camera_mode,
+        leader=s.leader,
+        traffic_scale=s.traffic_scale,
         outputs=Outputs(folder=folder, report=False, video=video, profile=True),
     )
 

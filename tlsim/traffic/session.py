@@ -21,22 +21,21 @@ import os
 from dataclasses import dataclass, replace
 from typing import Literal, Optional
 
-from tlsim.errors import SceneError, TrafficError
+from tlsim.errors import TrafficError
 from tlsim.scenes.loader import Scene
 from tlsim.scenes.random_traffic import generate_random_traffic
 from tlsim.scenes.schema import EgoRoute
 from tlsim.seeding import sumo_seed
 from tlsim.signals import SignalState, states_from_sumo
-from tlsim.traffic import engines
+from tlsim.traffic import engines, insertion
+from tlsim.traffic.insertion import EGO_ID, EGO_ROUTE, EGO_TYPE  # noqa: F401  (re-exported)
+from tlsim.traffic.leader import LEADER_ID, Leader, LeaderSpec
 from tlsim.traffic.types import NextSignal, VehicleState, sumo_angle_to_yaw, yaw_to_sumo_angle
 
 #: Camera and control rate of tlsim: 15 Hz, the DTLD/NTLD frame rate. SUMO keeps time in
 #: whole milliseconds, so the step it actually runs is 0.067 s (see ``step_length_s``).
 DEFAULT_STEP_LENGTH_S = 1.0 / 15.0
 
-EGO_ID = "ego"
-EGO_TYPE = "tlsim_ego"
-EGO_ROUTE = "tlsim_ego_route"
 
 #: The session holding libsumo in this process, if any.
 _active: Optional["TrafficSession"] = None
@@ -79,16 +78,26 @@ class TrafficSession:
         scene: the scene (network, routes, additional files).
         config: how to run SUMO.
         ego: the ego's route, or ``None`` for no ego.
+        leader: a scripted vehicle ahead of the ego (:mod:`tlsim.traffic.leader`; needs ``ego``).
 
     Example:
         >>> with TrafficSession(load_scene("cross4"), SessionConfig(seed=1), ego=spec.ego) as s:
         ...     s.step()
     """
 
-    def __init__(self, scene: Scene, config: SessionConfig = SessionConfig(), ego: Optional[EgoRoute] = None) -> None:
+    def __init__(
+        self,
+        scene: Scene,
+        config: SessionConfig = SessionConfig(),
+        ego: Optional[EgoRoute] = None,
+        leader: Optional[LeaderSpec] = None,
+    ) -> None:
         self.scene = scene
         self.config = config
         self.ego_spec = ego
+        self.leader_spec = leader
+        self._leader: Optional[Leader] = None
+        self._leader_in = False
         self._running = False
         self._known: dict[str, tuple] = {}
         self._type_dims: dict[str, tuple[float, float, float, str]] = {}
@@ -192,10 +201,26 @@ class TrafficSession:
         if self.ego_spec is not None:
             try:
                 self._insert_ego(self.ego_spec)
+                self._insert_leader(self.ego_spec)
             except BaseException:
                 self.close()
                 raise
         return self
+
+    def _track_leader(self, departed, arrived) -> None:
+        was_seen = self._leader.seen
+        self._leader_in = (self._leader_in or LEADER_ID in departed) and LEADER_ID not in arrived
+        if not was_seen and not self._leader_in and self.time_s > self.ego_spec.depart_s + 0.5:
+            raise TrafficError(
+                f"the leader could not depart {self.leader_spec.gap_m:g} m ahead of the ego at t={self.ego_spec.depart_s}s "
+                "(SUMO refused it: the gap is shorter than the ego's safe following distance at its departure speed)",
+                "raise leader.gap_m (about depart speed x 1 s + 3 m)",
+            )
+        self._leader.update(self._api, self._leader_in)
+
+    def _insert_leader(self, spec: EgoRoute) -> None:
+        self._leader_in = False
+        self._leader = None if self.leader_spec is None else insertion.insert_leader(self._api, self.leader_spec, spec)
 
     @property
     def engine(self) -> Optional[str]:
@@ -272,12 +297,16 @@ class TrafficSession:
                 "restart the session (reset the env)",
             ) from None
         # One subscription per vehicle: all states then come back in a single call per step.
-        for vid in ls.simulation.getDepartedIDList():
+        departed = ls.simulation.getDepartedIDList()
+        for vid in departed:
             ls.vehicle.subscribe(vid, self._sub_vars)
-        for vid in ls.simulation.getArrivedIDList():
+        arrived = ls.simulation.getArrivedIDList()
+        for vid in arrived:
             self._known.pop(vid, None)
             if vid == EGO_ID:
                 self._ego_arrived = True
+        if self._leader is not None:
+            self._track_leader(departed, arrived)
         if self.ego_spec is not None and not self._ego_seen:
             if EGO_ID in ls.vehicle.getIDList():
                 self._ego_seen = True
@@ -516,60 +545,7 @@ class TrafficSession:
         ]
 
     def _insert_ego(self, spec: EgoRoute) -> None:
-        ls = self._api
-        lanes = set(ls.lane.getIDList())
-        if spec.start_lane not in lanes:
-            raise SceneError(
-                f"ego.start_lane '{spec.start_lane}' is not a lane of {self.scene.net_file.name}",
-                "use a lane id such as EDGE_0 from the network",
-            )
-        start_edge = ls.lane.getEdgeID(spec.start_lane)
-        waypoints = [start_edge, *spec.via_edges, spec.end_edge]
-        edges_all = set(ls.edge.getIDList())
-        for e in waypoints:
-            if e not in edges_all:
-                raise SceneError(
-                    f"ego route edge '{e}' is not in {self.scene.net_file.name}", "use edge ids from the network"
-                )
-        # A passenger car of the ego's size; some networks redefine DEFAULT_VEHTYPE (e.g. as a bicycle).
-        vt = ls.vehicletype
-        vt.copy("DEFAULT_VEHTYPE", EGO_TYPE)
-        vt.setVehicleClass(EGO_TYPE, "passenger")
-        vt.setShapeClass(EGO_TYPE, "passenger")
-        vt.setLength(EGO_TYPE, spec.dims.length_m)
-        vt.setWidth(EGO_TYPE, spec.dims.width_m)
-        vt.setHeight(EGO_TYPE, spec.dims.height_m)
-        vt.setMaxSpeed(EGO_TYPE, 55.0)
-        vt.setAccel(EGO_TYPE, 3.0)
-        vt.setDecel(EGO_TYPE, 6.0)
-        vt.setEmergencyDecel(EGO_TYPE, 9.0)
-        vt.setMinGap(EGO_TYPE, 2.0)
-        vt.setColor(EGO_TYPE, (30, 90, 200, 255))
-        route: list[str] = [start_edge]
-        for a, b in zip(waypoints, waypoints[1:]):
-            found = ls.simulation.findRoute(a, b, vType=EGO_TYPE)
-            if not found.edges:
-                raise SceneError(
-                    f"no route for the ego from edge '{a}' to '{b}'", "pick an end_edge reachable from start_lane"
-                )
-            route.extend(found.edges[1:])
-        if spec.depart_pos_m > ls.lane.getLength(spec.start_lane):
-            raise SceneError(
-                f"ego.depart_pos_m {spec.depart_pos_m} is beyond the end of lane {spec.start_lane}",
-                "use a smaller depart_pos_m",
-            )
-        ls.route.add(EGO_ROUTE, route)
-        lane_index = spec.start_lane.rpartition("_")[2]
-        ls.vehicle.add(
-            EGO_ID,
-            EGO_ROUTE,
-            typeID=EGO_TYPE,
-            depart=repr(spec.depart_s),
-            departLane=lane_index,
-            departPos=repr(spec.depart_pos_m),
-            departSpeed=repr(spec.depart_speed_mps),
-        )
-        self._ego_route = route
+        self._ego_route = insertion.insert_ego(self._api, spec, self.scene.net_file.name)
 
     def _configure_ego(self) -> None:
         if self.config.ego_control == "external":
