@@ -1,0 +1,89 @@
+"""python -m tlsim.search end to end on the planted weak stack (true signal states: seconds per trial)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+CASE = HERE / "cases" / "cross4_weak_stack.yaml"
+SPACE = HERE / "cases" / "space_weak.yaml"
+
+
+def search(*args):
+    cmd = [sys.executable, "-m", "tlsim.search", "--case", str(CASE), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=1800)
+
+
+def trials(out):
+    return [json.loads(p.read_text()) for p in sorted((out / "trials").glob("[0-9]*.json"))]
+
+
+def test_a_five_trial_search_runs_reports_and_resumes(tmp_path):
+    out = tmp_path / "s"
+    proc = search("--space", str(SPACE), "--trials", "5", "--seed", "3", "--out", str(out), "--no-reduce")
+    assert proc.returncode in (0, 1), proc.stderr
+    first = trials(out)
+    assert [t["number"] for t in first] == [0, 1, 2, 3, 4]
+    assert all(t["status"] != "error" for t in first) and any(t["margin"] is not None for t in first)
+    assert (out / "study.db").is_file() and (out / "report.html").is_file()
+    report = (out / "report.html").read_text()
+    assert "plots/convergence.png" in report and "plots/param_1.png" in report and "Best trials" in report
+    # the same command with more trials resumes the study: the first five are kept, two more run
+    proc = search("--space", str(SPACE), "--trials", "7", "--seed", "3", "--out", str(out), "--no-reduce")
+    assert proc.returncode in (0, 1), proc.stderr
+    again = trials(out)
+    assert len(again) == 7 and [t["values"] for t in again[:5]] == [t["values"] for t in first]
+    # an uninterrupted 7-trial search with the same seed gives the same seven trials
+    fresh = tmp_path / "f"
+    search("--space", str(SPACE), "--trials", "7", "--seed", "3", "--out", str(fresh), "--no-reduce")
+    assert [(t["values"], t["margin"]) for t in trials(fresh)] == [(t["values"], t["margin"]) for t in again]
+
+
+def test_a_failure_is_reduced_written_and_reproduced_by_the_suite(tmp_path):
+    space = tmp_path / "space.yaml"  # one value, known to make the weak stack run the red
+    space.write_text("objective: red_margin_m\nparameters:\n  ego.depart_s: {choice: [13.3]}\n  seed: {choice: [0]}\n")
+    out, found = tmp_path / "s", tmp_path / "found"
+    proc = search("--space", str(space), "--trials", "1", "--out", str(out), "--add-to", str(found))
+    assert proc.returncode == 1, proc.stderr
+    (case,) = found.glob("*.yaml")
+    assert f"FOUND {case}" in proc.stdout
+    text = case.read_text()
+    assert text.startswith("# Found by tlsim.search: python -m tlsim.search") and "red_violations: 0" in text
+    assert "group: found" in text and "depart_s: 13.3" in text and "seed:" in text
+    failures = json.loads((out / "failures.json").read_text())
+    # seed 0 is the case's own value: nothing to reduce there; the departure is needed
+    assert failures[0]["values"] == {"ego.depart_s": 13.3, "seed": 0}
+    assert [s["path"] for s in failures[0]["steps"]] == ["ego.depart_s"] and not failures[0]["steps"][0]["still_fails"]
+    check = subprocess.run(
+        [sys.executable, "-m", "tlsim.suite", "--cases", str(found), "--out", str(tmp_path / "chk"), "--no-video"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
+    assert f"FAIL {case.stem}: expected red_violations 0, got 1" in check.stdout
+    assert "Failures (reduced)" in (out / "report.html").read_text()
+
+
+def test_bad_input_is_one_line(tmp_path):
+    bad = tmp_path / "space.yaml"
+    bad.write_text("objective: red\nparameters: {seed: {int: [0, 1]}}\n")
+    proc = search("--space", str(bad), "--trials", "2", "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "is not a margin" in proc.stderr
+
+
+def test_local_and_ray_give_the_same_trials(tmp_path):
+    pytest.importorskip("ray.tune")
+    space = tmp_path / "space.yaml"
+    space.write_text("objective: red_margin_m\nparameters:\n  ego.depart_s: {range: [10.0, 25.0]}\n")
+    runs = {}
+    for backend in ("local", "ray"):
+        out = tmp_path / backend
+        proc = search("--space", str(space), "--trials", "2", "--out", str(out), "--backend", backend, "--no-reduce")
+        assert proc.returncode in (0, 1), proc.stderr[-2000:]
+        runs[backend] = [(t["number"], t["values"], t["margin"]) for t in trials(out)]
+    assert runs["local"] == runs["ray"] and len(runs["local"]) == 2
