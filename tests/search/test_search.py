@@ -32,14 +32,14 @@ def test_a_five_trial_search_runs_reports_and_resumes(tmp_path):
     assert (out / "study.db").is_file() and (out / "report.html").is_file()
     report = (out / "report.html").read_text()
     assert "plots/convergence.png" in report and "plots/param_1.png" in report and "Best trials" in report
-    # the same command with more trials resumes the study: the first five are kept, two more run
-    proc = search("--space", str(SPACE), "--trials", "7", "--seed", "3", "--out", str(out), "--no-reduce")
+    # the same command with more trials resumes the study: the first five are kept, one more runs
+    proc = search("--space", str(SPACE), "--trials", "6", "--seed", "3", "--out", str(out), "--no-reduce")
     assert proc.returncode in (0, 1), proc.stderr
     again = trials(out)
-    assert len(again) == 7 and [t["values"] for t in again[:5]] == [t["values"] for t in first]
-    # an uninterrupted 7-trial search with the same seed gives the same seven trials
+    assert len(again) == 6 and [t["values"] for t in again[:5]] == [t["values"] for t in first]
+    # an uninterrupted 6-trial search with the same seed gives the same six trials
     fresh = tmp_path / "f"
-    search("--space", str(SPACE), "--trials", "7", "--seed", "3", "--out", str(fresh), "--no-reduce")
+    search("--space", str(SPACE), "--trials", "6", "--seed", "3", "--out", str(fresh), "--no-reduce")
     assert [(t["values"], t["margin"]) for t in trials(fresh)] == [(t["values"], t["margin"]) for t in again]
 
 

@@ -106,6 +106,12 @@ def _metric(r: dict, key: str) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
 
 
+def _red_margin(r: dict) -> str:
+    """The case's red margin [m] (:mod:`tlsim.judge.margins`; below 0 a red violation), or "-"."""
+    v = ((r.get("metrics") or {}).get("margins") or {}).get("red_margin_m")
+    return "-" if v is None else f"{v:.2f}"
+
+
 #: Header of the by-distance column: the bins' labels, one accuracy each in :func:`_by_distance`.
 BY_DISTANCE_HEADER = f"selector acc. by distance ({'/'.join(DISTANCE_BIN_LABELS)} m)"
 
@@ -148,14 +154,14 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
         "",
         "## Cases",
         "",
-        "| case | status | score | red | amber | stops | false stops | false-go frames | selector acc. | "
+        "| case | status | score | red | red margin m | amber | stops | false stops | false-go frames | selector acc. | "
         f"{BY_DISTANCE_HEADER} | events | why |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         why = "; ".join(r.get("reasons", [])).replace("|", "/")
         lines.append(
-            f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | "
+            f"| {r['name']} | {r['status']} | {_metric(r, 'score')} | {_metric(r, 'red_violations')} | {_red_margin(r)} | "
             f"{_metric(r, 'amber_violations')} | {_metric(r, 'stopped_correctly')} | {_metric(r, 'false_stops')} | "
             f"{_metric(r, 'false_go_frames')} | {_metric(r, 'selector_accuracy')} | {_by_distance(r)} | "
             f"{', '.join(_events(r))} | {why} |"
