@@ -180,7 +180,7 @@ def test_spec_is_frozen_and_validated():
         ({"duration_s": 0.0}, "not positive"),
         ({"renderer": "vulkan"}, "renderer"),
         ({"ego_source": "sky"}, "ego source"),
-        ({"traffic_scale": 0.0}, "traffic scale"),
+        ({"traffic_scale": -1.0}, "traffic scale"),
     ):
         with pytest.raises(TlsimError, match=match):
             EpisodeSpec(**bad)

@@ -49,14 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_perception_parser(sub)
     _add_falsego_parser(sub)
     _add_rig_parser(sub)
-    sp = sub.add_parser("search", help="TPE against random search: trials to the first violation, same budget")
-    sp.add_argument("--case", default="tests/search/cases/cross4_weak_stack.yaml")
-    sp.add_argument("--space", default="tests/search/cases/space_weak.yaml")
-    sp.add_argument("--trials", type=int, default=30)
-    sp.add_argument("--seeds", default="0-2", help="search seeds (default 0-2)")
-    sp.add_argument("--workers", type=int, default=1)
-    sp.add_argument("--out", default="out/bench_search", help="one search folder per sampler and seed (resumes)")
-    sp.add_argument("--json", default=None, metavar="PATH")
+    _add_search_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -80,17 +73,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.target == "rig":
             result = _run_rig(args)
         elif args.target == "search":
-            from tlsim.bench.search import bench_search  # lazy: Optuna loads only for this target
-
-            result = bench_search(
-                args.case,
-                args.space,
-                args.trials,
-                parse_seeds(args.seeds),
-                out=args.out,
-                workers=args.workers,
-                progress=lambda line: print(line, file=sys.stderr, flush=True),
-            )
+            result = _run_search(args)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
@@ -134,6 +117,32 @@ def _run_falsego(args) -> dict:
         **result,
         "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
     }
+
+
+def _add_search_parser(sub) -> None:
+    """``search``: TPE against random search on the planted weak stack (or any case and space)."""
+    sp = sub.add_parser("search", help="TPE against random search: trials to the first violation, same budget")
+    sp.add_argument("--case", default="tests/search/cases/cross4_weak_stack.yaml")
+    sp.add_argument("--space", default="tests/search/cases/space_weak.yaml")
+    sp.add_argument("--trials", type=int, default=30)
+    sp.add_argument("--seeds", default="0-2", help="search seeds (default 0-2)")
+    sp.add_argument("--workers", type=int, default=1)
+    sp.add_argument("--out", default="out/bench_search", help="one search folder per sampler and seed (resumes)")
+    sp.add_argument("--json", default=None, metavar="PATH")
+
+
+def _run_search(args) -> dict:
+    from tlsim.bench.search import bench_search  # lazy: Optuna loads only for this target
+
+    return bench_search(
+        args.case,
+        args.space,
+        args.trials,
+        parse_seeds(args.seeds),
+        out=args.out,
+        workers=args.workers,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
 
 
 def _add_rig_parser(sub) -> None:
