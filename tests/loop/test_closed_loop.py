@@ -1,5 +1,6 @@
 """Closed-loop behaviour on cross4: the oracle agent stops at every red, ignore_lights runs one."""
 
+import math
 from dataclasses import replace
 
 import pytest
@@ -177,7 +178,8 @@ def test_spec_is_frozen_and_validated():
         ({"perception": "oracle"}, "unknown perception 'oracle'"),
         ({"backend": "tpu"}, "unknown backend"),
         ({"seed": -1}, "seed -1"),
-        ({"duration_s": 0.0}, "not positive"),
+        ({"duration_s": 0.0}, "not a positive finite time"),
+        ({"duration_s": math.inf}, "not a positive finite time"),
         ({"renderer": "vulkan"}, "renderer"),
         ({"ego_source": "sky"}, "ego source"),
         ({"traffic_scale": -1.0}, "traffic scale"),

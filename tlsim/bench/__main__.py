@@ -50,6 +50,11 @@ def main(argv: list[str] | None = None) -> int:
     _add_falsego_parser(sub)
     _add_rig_parser(sub)
     _add_search_parser(sub)
+    soak = sub.add_parser("soak", help="back-to-back env episodes in one process: RSS, fds, shm, children over time")
+    soak.add_argument("--minutes", type=float, default=10.0)
+    soak.add_argument("--perception", default="vitlr3", help="env perception (default vitlr3, camera mode)")
+    soak.add_argument("--seed", type=int, default=0)
+    soak.add_argument("--json", default=None, metavar="PATH")
     args = parser.parse_args(argv)
     try:
         if args.target == "traffic":
@@ -74,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
             result = _run_rig(args)
         elif args.target == "search":
             result = _run_search(args)
+        elif args.target == "soak":
+            result = _run_soak(args)
         elif args.target == "render":
             result = bench_render(frames=args.frames, seed=args.seed)
         text = json.dumps(result, indent=1)
@@ -117,6 +124,16 @@ def _run_falsego(args) -> dict:
         **result,
         "models": {k: {**v, "false_go_events": len(v["false_go_events"])} for k, v in result["models"].items()},
     }
+
+
+def _run_soak(args) -> dict:
+    from tlsim.bench.soak import DEFAULT_CONFIG, bench_soak  # lazy: gymnasium and the env only for this target
+
+    config = dict(DEFAULT_CONFIG)
+    if args.perception != "vitlr3":
+        config = {"perception": args.perception, "time_limit_s": DEFAULT_CONFIG["time_limit_s"]}
+    progress = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+    return bench_soak(args.minutes, config, args.seed, progress)
 
 
 def _add_search_parser(sub) -> None:

@@ -150,6 +150,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from tlsim.envs.config_check import check_config
 from tlsim.errors import ConfigError, TlsimError
 from tlsim.loop import EgoOverride, EpisodeSpec, ExternalAgent, Resources, build
 from tlsim.loop.names import canonical_perception, check_backend, deprecated
@@ -169,6 +170,11 @@ def _merge(base: dict, override: dict, path: str = "") -> dict:
             )
         if isinstance(base[key], dict) and base[key] and isinstance(value, dict):
             out[key] = _merge(base[key], value, full + ".")
+        elif isinstance(base[key], dict) and base[key]:
+            raise ConfigError(
+                f"TrafficLight-v0 config: '{full}' {value!r} is not a mapping",
+                f"pass a dict with keys {', '.join(base[key])}",
+            )
         else:
             out[key] = value
     return out
@@ -180,7 +186,10 @@ class TrafficLightEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
 
     def __init__(self, config: Optional[dict] = None, render_mode: Optional[str] = None) -> None:
+        if config is not None and not isinstance(config, dict):
+            raise ConfigError(f"TrafficLight-v0 config {config!r} is not a mapping", "pass config={...} as a dict")
         self.config = _merge(self.default_config(), config or {})
+        check_config(self.config, self.default_config())
         if render_mode not in (None, "rgb_array"):
             raise ConfigError(f"render_mode {render_mode!r} is not supported", "use render_mode='rgb_array' or None")
         self.render_mode = render_mode

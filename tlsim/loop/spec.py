@@ -8,6 +8,7 @@ Each front-end turns its own input into a spec in one function: :func:`tlsim.run
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping, Optional
@@ -197,8 +198,10 @@ class EpisodeSpec:
             bad(f"unknown backend '{self.backend}'", f"use one of: {', '.join(BACKENDS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             bad(f"seed {self.seed!r} is not an integer >= 0", "pass a non-negative integer seed")
-        if self.duration_s is not None and not (isinstance(self.duration_s, (int, float)) and self.duration_s > 0):
-            bad(f"duration {self.duration_s} is not positive", "pass a duration in seconds > 0")
+        if self.duration_s is not None and not (
+            isinstance(self.duration_s, (int, float)) and 0 < self.duration_s < math.inf
+        ):
+            bad(f"duration {self.duration_s} is not a positive finite time", "pass a duration in seconds > 0")
         if self.renderer not in RENDERERS:
             bad(f"renderer '{self.renderer}' is unknown", f"use one of: {', '.join(RENDERERS)}")
         if self.pipeline not in PIPELINES:

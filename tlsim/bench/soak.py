@@ -1,0 +1,99 @@
+"""``python -m tlsim.bench soak --minutes M``: back-to-back env episodes in one process, for leaks.
+
+Runs ``tlsim/TrafficLight-v0`` episode after episode (each ``reset`` builds a new episode, as a
+training loop does) for ``minutes`` of wall time and samples, at the start, after the first
+episode (the warm-up: imports, the recognizer, the worker processes) and at the end:
+
+* the process's resident memory (RSS) [MiB];
+* its open file descriptors;
+* the loop's shared-memory blocks under ``/dev/shm`` (``tlsim-<pid>-*``, named by this process);
+* its child processes (the camera mode's render and recognition workers, SUMO under TraCI).
+
+Growth is reported from the warm-up sample to the end, per episode, so that start-up costs do not
+read as a leak. The default is the pipelined camera mode with ViTLR-3 on ``int8``: it has the most
+moving parts (worker processes, shared frame rings).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Callable, Optional
+
+import gymnasium as gym
+import numpy as np
+import psutil
+
+import tlsim  # noqa: F401  (registers tlsim/TrafficLight-v0)
+
+DEFAULT_CONFIG = {
+    "perception": "vitlr3",
+    "backend": "int8",
+    "pipeline": "auto",
+    "observation": {"type": "camera"},
+    "time_limit_s": 20.0,
+}
+
+
+def sample() -> dict:
+    """RSS [MiB], open fds, /dev/shm segments and live child processes of this process, now."""
+    me = psutil.Process()
+    shm = Path("/dev/shm")
+    return {
+        "rss_mib": round(me.memory_info().rss / 2**20, 1),
+        "open_fds": me.num_fds(),
+        # the loop names its blocks tlsim-<pid>-<hex> (tlsim.loop.frames): other processes' are not counted
+        "shm_segments": len(list(shm.glob(f"tlsim-{os.getpid()}-*"))) if shm.is_dir() else None,
+        "children": len([c for c in me.children(recursive=True) if c.is_running()]),
+    }
+
+
+def bench_soak(
+    minutes: float = 10.0,
+    config: Optional[dict] = None,
+    seed: int = 0,
+    progress: Optional[Callable[[str], None]] = None,
+) -> dict:
+    """Run episodes for ``minutes``; returns the samples, the episode count and the growth figures."""
+    cfg = dict(DEFAULT_CONFIG if config is None else config)
+    start = sample()
+    env = gym.make("tlsim/TrafficLight-v0", config=cfg)
+    action = np.array([0.5], np.float32)
+    episodes, steps = 0, 0
+    warm = None
+    deadline = time.perf_counter() + minutes * 60.0
+    try:
+        while time.perf_counter() < deadline or episodes < 2:
+            env.reset(seed=seed + episodes)
+            done = False
+            while not done:
+                _, _, term, trunc, _ = env.step(action)
+                steps += 1
+                done = term or trunc
+            episodes += 1
+            if episodes == 1:
+                warm = sample()
+            if progress:
+                progress(f"soak: episode {episodes}, {steps} steps, {sample()}")
+        end = sample()
+    finally:
+        env.close()
+    time.sleep(1.0)  # let the workers' exits be reaped
+    after_close = sample()
+    later = max(episodes - 1, 1)
+    return {
+        "config": cfg,
+        "pid": os.getpid(),
+        "episodes": episodes,
+        "steps": steps,
+        "start": start,
+        "after_first_episode": warm,
+        "end_before_close": end,
+        "after_close": after_close,
+        "rss_growth_mib_per_episode": round((end["rss_mib"] - warm["rss_mib"]) / later, 3),
+        "fd_growth": end["open_fds"] - warm["open_fds"],
+        "shm_growth": (end["shm_segments"] or 0) - (warm["shm_segments"] or 0),
+        "children_left_after_close": after_close["children"],
+        "shm_left_after_close": (after_close["shm_segments"] or 0) - (start["shm_segments"] or 0),
+    }
