@@ -45,8 +45,20 @@ def sample() -> dict:
         "open_fds": me.num_fds(),
         # the loop names its blocks tlsim-<pid>-<hex> (tlsim.loop.frames): other processes' are not counted
         "shm_segments": len(list(shm.glob(f"tlsim-{os.getpid()}-*"))) if shm.is_dir() else None,
-        "children": len([c for c in me.children(recursive=True) if c.is_running()]),
+        "children": len(_children(me)),
     }
+
+
+def _children(me) -> list:
+    """Live child processes, less multiprocessing's resource tracker (one per process, by design)."""
+    out = []
+    for child in me.children(recursive=True):
+        try:
+            if child.is_running() and "resource_tracker" not in " ".join(child.cmdline()):
+                out.append(child)
+        except psutil.Error:
+            continue
+    return out
 
 
 def bench_soak(
