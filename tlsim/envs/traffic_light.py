@@ -71,8 +71,8 @@ failure during ``step`` raises :class:`~tlsim.errors.TrafficError` and closes th
 
 ## Arguments
 ``gymnasium.make("tlsim/TrafficLight-v0", config={...}, render_mode="rgb_array")``; ``config``
-overrides :meth:`TrafficLightEnv.default_config` key by key (nested dicts merge; unknown keys are
-a :class:`~tlsim.errors.ConfigError` naming the key):
+overrides :meth:`TrafficLightEnv.default_config` key by key (nested dicts merge; an unknown key,
+or a value of the wrong type or out of range, is a :class:`~tlsim.errors.ConfigError` naming the key):
 
 | key | default | meaning |
 | --- | --- | --- |
@@ -136,7 +136,8 @@ camera modes' worker processes: call ``env.close()`` to stop them.
   ``info["selector"]`` (at the episode's end) reports false-go frames and green-start delays.
   tlsim v0.6 (same id, same spaces and rewards): ``info["cost"]``/``info["costs"]`` and
   ``config["cost"]``; any non-negative seed (2**31 and above were a SUMO error); several envs in
-  one process (later ones run SUMO through TraCI, with the same episodes).
+  one process (later ones run SUMO through TraCI, with the same episodes); every config value is
+  type-checked (a wrong type was a ``TypeError`` later).
 """
 
 from __future__ import annotations
