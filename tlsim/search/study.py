@@ -22,6 +22,7 @@ from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_text
 from tlsim.search.space import SearchSpace
 from tlsim.search.trial import run_trial
+from tlsim.suite.backends import ray_session
 
 SAMPLERS = ("tpe", "random")
 #: TPE's random start-up trials (Optuna's default is 10; the done-when runs 30 trials).
@@ -203,12 +204,7 @@ def run_ray(
         write_trial(out, result)  # the driver reads it back: Tune's result dicts are flattened
         return {"objective": result.get("objective", 1e9)}
 
-    started = False
-    if not ray.is_initialized():
-        kwargs = {"address": address} if address else {"num_cpus": max(1, workers), "include_dashboard": False}
-        ray.init(log_to_driver=False, configure_logging=False, **kwargs)
-        started = True
-    try:
+    with ray_session(ray, workers, address):
         searcher = OptunaSearch(
             space=DefineByRun(space),
             metric="objective",
@@ -228,6 +224,3 @@ def run_ray(
         tuner.fit()
         for path in sorted(set(trial_files(out)) - before):
             on_result(json.loads(path.read_text()))
-    finally:
-        if started:
-            ray.shutdown()

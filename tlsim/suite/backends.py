@@ -8,6 +8,7 @@ by case. The worker is the same function on both backends, so the results are id
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import threading
@@ -107,6 +108,22 @@ def run_local(
         pending = []
 
 
+@contextlib.contextmanager
+def ray_session(ray, workers: int, address: Optional[str] = None):
+    """Ray for the duration of the block: the running one, the cluster at ``address``, or a local
+    Ray with ``workers`` CPUs that is shut down afterwards (the suite's and the search's backends)."""
+    started = False
+    if not ray.is_initialized():
+        kwargs = {"address": address} if address else {"num_cpus": max(1, workers), "include_dashboard": False}
+        ray.init(log_to_driver=False, configure_logging=False, **kwargs)
+        started = True
+    try:
+        yield ray
+    finally:
+        if started:
+            ray.shutdown()
+
+
 def run_ray(
     cases: Sequence[tuple[str, str]],
     out: str,
@@ -127,12 +144,7 @@ def run_ray(
     except ImportError:
         raise TlsimError("--backend ray needs Ray installed", "pip install -e '.[ray]' (or make install)") from None
 
-    started = False
-    if not ray.is_initialized():
-        kwargs = {"address": address} if address else {"num_cpus": max(1, workers), "include_dashboard": False}
-        ray.init(log_to_driver=False, configure_logging=False, **kwargs)
-        started = True
-    try:
+    with ray_session(ray, workers, address):
         task = ray.remote(num_cpus=1, max_retries=0)(worker.run_case_file)
         refs = {task.remote(path, out, video_on_failure, pipeline, agent): (name, path) for name, path in cases}
         remaining = list(refs)
@@ -147,6 +159,3 @@ def run_ray(
                         path, name, f"ray task failed: {type(err).__name__}: {str(err).splitlines()[0]}"
                     )
                 on_result(result)
-    finally:
-        if started:
-            ray.shutdown()
