@@ -6,9 +6,10 @@ plus, for reading the baseline on its own (the matrix, the claims in the README)
 ``false_stops``, ``selector_accuracy``, ``false_go_frames`` and ``green_start_delay_median_s``.
 A regression is a case that passed in the baseline and now fails or errors, or whose red or amber
 violation count went up (except where the case passes and its ``expect`` asks for at least that
-many violations, as the signal-blind reference agents do: more of them is no regression). A case
-missing from the baseline is new, not a regression; a skipped case (model not available) is no
-regression either, and is listed as skipped.
+many violations, as the signal-blind reference agents do: more of them is no regression). A
+``flaky`` case (it passed only on a retry) is a regression unless the baseline already says
+``flaky``, whether or not the baseline has the case. Otherwise a case missing from the baseline is
+new, not a regression; a skipped case (model not available) is no regression either.
 """
 
 from __future__ import annotations
@@ -73,6 +74,10 @@ def regressions(results: list[dict], baseline: dict) -> list[str]:
     lines = []
     for r in results:
         base = baseline.get(r["name"])
+        if r["status"] == "flaky" and (base or {}).get("status") != "flaky":
+            why = "; ".join(r.get("reasons", [])[:1])
+            lines.append(f"REGRESSION {r['name']}: flaky, {why}")
+            continue
         if base is None or r["status"] == "skipped":
             continue
         if base.get("status") == "pass" and r["status"] in ("fail", "error"):

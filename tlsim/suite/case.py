@@ -24,6 +24,8 @@ is an error naming the key, the file and the closest valid key). Example::
     camera_mode: select                # with a rig: select (one camera per frame by the map) or both
     leader: {behaviour: runs_red, gap_m: 20}   # a vehicle ahead that runs_red, runs_yellow or stops_hard
     traffic_scale: 0.5                 # SUMO --scale of the scene's traffic (0: none)
+    timeout_s: 900                     # wall-clock limit of the case (default: from duration and perception)
+    unreproducible: "why"              # a documented reason the outcome varies run to run (--repeat)
     expect: {red_violations: 0, stopped_correctly: ">=1"}
 
 Times are seconds, distances metres.
@@ -168,12 +170,16 @@ class CaseSpec:
     camera_mode: str = "select"
     leader: Optional[LeaderSpec] = None
     traffic_scale: Optional[float] = None
+    timeout_s: Optional[float] = None
+    unreproducible: Optional[str] = None
 
     def __post_init__(self) -> None:
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", self.name):
             raise ValueError(f"name {self.name!r} must be letters, digits, '_', '-' or '.' (it names files)")
         if self.duration_s is not None and self.duration_s <= 0:
             raise ValueError("duration_s must be > 0")
+        if self.timeout_s is not None and not 0 < self.timeout_s < float("inf"):
+            raise ValueError("timeout_s must be a finite number of seconds > 0")
         for key, value in self.expect.items():
             if key not in METRICS:
                 close = difflib.get_close_matches(key, METRICS, n=1)

@@ -94,6 +94,13 @@ def write_junit(path: Path, results: list[dict]) -> None:
             ET.SubElement(tc, "error", message=msg).text = msg
         elif r["status"] == "skipped":
             ET.SubElement(tc, "skipped", message=msg)
+        elif r["status"] == "flaky":  # passed on a retry: a pass in JUnit's terms, marked and explained
+            props = ET.SubElement(tc, "properties")
+            ET.SubElement(props, "property", name="flaky", value="true")
+            ET.SubElement(tc, "system-err").text = msg
+        cause = r.get("cause")
+        if r["status"] == "error" and cause and cause.get("log_tail"):
+            ET.SubElement(tc, "system-err").text = "\n".join(cause["log_tail"])
     ET.indent(suite)
     atomic_write_text(path, ET.tostring(suite, encoding="unicode", xml_declaration=True) + "\n")
 
@@ -171,7 +178,7 @@ def write_markdown(path: Path, results: list[dict], regressions: list[str], meta
 
 _CSS = """body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin-bottom:2em}
 td,th{border:1px solid #ccc;padding:4px 6px;font-size:13px;vertical-align:top}th{background:#eee}
-.pass{background:#d8f5d8}.fail{background:#f8d0d0}.error{background:#f0c0f0}.skipped{background:#eee;color:#666}
+.pass{background:#d8f5d8}.fail{background:#f8d0d0}.error{background:#f0c0f0}.flaky{background:#fbe7b0}.skipped{background:#eee;color:#666}
 .reg{color:#b00;font-weight:bold}img.thumb{max-width:240px;max-height:150px;display:block}small{color:#555}"""
 
 
@@ -216,10 +223,13 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
         thumb = link("thumbnail")
         img = f"<img class='thumb' src='{e(thumb)}' alt='{e(r['name'])}'>" if thumb else ""
         ev = []
-        if r["status"] in ("fail", "error"):
+        if r["status"] in ("fail", "error", "flaky"):
             for key, label in (("video", "video"), ("profile", "profile plot")):
                 if link(key):
                     ev.append(f"<a href='{e(link(key))}'>{label}</a>")
+            log = f"logs/{r['name']}.log"
+            if r["status"] != "fail" and (out / log).is_file():
+                ev.append(f"<a href='{e(log)}'>log</a>")
         elif link("profile"):
             ev.append(f"<a href='{e(link('profile'))}'>profile plot</a>")
         checks = "".join(
@@ -228,6 +238,10 @@ def write_html(path: Path, out: Path, results: list[dict], regressions: list[str
         )
         reasons = "".join(f"<br><small>{e(x)}</small>" for x in r.get("reasons", []))
         reasons += "".join(f"<br><small>note: {e(x)}</small>" for x in r.get("notes", []))
+        reasons += "".join(
+            f"<br><small>attempt {i + 1}: {e(a.get('status', ''))}, {e('; '.join(a.get('reasons', [])[:1]))}</small>"
+            for i, a in enumerate(r.get("attempts", []))
+        )
         parts.append(
             f"<tr class='{e(r['status'])}'><td>{img}</td><td><b>{e(r['name'])}</b><br><small>{e(r.get('description', ''))}</small>"
             f"<br><small>{e(str(r.get('scene')))} · {e(str(r.get('agent')))} · {e(str(r.get('perception')))}"
