@@ -111,6 +111,9 @@ def test_on_ray_a_killed_worker_is_retried_once_and_recorded_and_a_hang_times_ou
     assert "WorkerCrashedError" in r[KILL]["attempts"][0]["cause"]["detail"]
     again = _run(cases, out, backend="ray")
     assert again.ran == 0 and again.resumed == 3
+    (out / "results" / f"{QUICK}.json").unlink()  # as if the run had stopped before it finished
+    missing = _run(cases, out, backend="ray")
+    assert missing.ran == 1 and _by_name(missing)[QUICK]["status"] == "pass"
 
 
 @needs_ray
