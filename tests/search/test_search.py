@@ -87,3 +87,24 @@ def test_local_and_ray_give_the_same_trials(tmp_path):
         assert proc.returncode in (0, 1), proc.stderr[-2000:]
         runs[backend] = [(t["number"], t["values"], t["margin"]) for t in trials(out)]
     assert runs["local"] == runs["ray"] and len(runs["local"]) == 2
+
+
+def test_a_hung_trial_is_an_error_and_the_search_goes_on(tmp_path):
+    """The local backend's trials run in isolated workers with a wall-clock limit (tlsim.suite.pool)."""
+    faults = ROOT / "tests" / "suite" / "fault_cases"
+    case = tmp_path / "hang.yaml"
+    case.write_text(
+        (faults / "sleeper.yaml").read_text().replace("agents/sleeper.py", str(faults / "agents" / "sleeper.py"))
+    )
+    space = tmp_path / "space.yaml"
+    space.write_text("objective: red_margin_m\nparameters:\n  seed: {int: [0, 10]}\n")
+    out = tmp_path / "s"
+    cmd = [sys.executable, "-m", "tlsim.search", "--case", str(case), "--space", str(space), "--trials", "2"]
+    proc = subprocess.run(
+        cmd + ["--out", str(out), "--trial-timeout", "10", "--no-reduce"], capture_output=True, text=True, timeout=600
+    )
+    assert proc.returncode in (0, 1), proc.stderr[-2000:]
+    got = trials(out)
+    assert [t["number"] for t in got] == [0, 1] and all(t["status"] == "error" for t in got)
+    assert got[0]["cause"]["kind"] == "timeout" and "values" in got[0] and got[0]["violation"] is False
+    assert "sleeping forever" in " ".join(got[0]["cause"]["log_tail"])

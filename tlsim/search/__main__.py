@@ -35,6 +35,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--add-to", default=None, metavar="DIR", help="also write found cases here (e.g. tests/regression/found/)"
     )
+    p.add_argument(
+        "--trial-timeout",
+        type=float,
+        default=None,
+        metavar="S",
+        help="wall-clock limit of a trial [s] on --backend local (default: the suite's limit for the case)",
+    )
     p.add_argument("--no-reduce", action="store_true", help="do not reduce failures or write cases")
     p.add_argument(
         "--reduce-max", type=int, default=5, help="reduce at most this many failures, worst first (default 5)"
@@ -57,6 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         reduce=not args.no_reduce,
         reduce_max=args.reduce_max,
         ray_address=args.ray_address,
+        trial_timeout_s=args.trial_timeout,
     )
     try:
         outcome = run_search(opts)

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -16,8 +14,10 @@ from tlsim.errors import ConfigError, TlsimError
 from tlsim.fsutil import atomic_write_text
 from tlsim.search import reduce, report, study
 from tlsim.search.space import load_space, nominal
-from tlsim.search.trial import run_trial
+from tlsim.search.trial import TrialJob, as_trial, run_trial_job
 from tlsim.suite.case import load_case
+from tlsim.suite.pool import IsolatedPool
+from tlsim.suite.runner import case_timeout_s
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,7 @@ class SearchOptions:
     reduce_max: int = 5
     ray_address: Optional[str] = None
     quiet: bool = False
+    trial_timeout_s: Optional[float] = None
 
 
 @dataclass
@@ -67,6 +68,8 @@ def command(opts: SearchOptions) -> str:
 def _check(opts: SearchOptions) -> None:
     if opts.trials < 1 or opts.workers < 1 or opts.reduce_max < 0:
         raise TlsimError("--trials and --workers must be >= 1, --reduce-max >= 0", "pass positive numbers")
+    if opts.trial_timeout_s is not None and not 0 < opts.trial_timeout_s < float("inf"):
+        raise TlsimError(f"--trial-timeout {opts.trial_timeout_s} is not a positive number of seconds", "e.g. 900")
     if opts.backend not in ("local", "ray"):
         raise TlsimError(f"--backend {opts.backend!r} is unknown", "use local or ray")
     if opts.sampler not in study.SAMPLERS:
@@ -108,8 +111,9 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
 
     case_path = str(case.path)
     say(f"search: {case.name}, {opts.trials} trials, {opts.sampler} seed {opts.seed}, {opts.backend} x {opts.workers}")
+    timeout = case_timeout_s(case, opts.trial_timeout_s)
     if opts.backend == "local":
-        study.run_local(the_study, space, case_path, case.name, opts.trials, opts.workers, out, on_result)
+        study.run_local(the_study, space, case_path, case.name, opts.trials, opts.workers, out, on_result, timeout)
     else:
         sampler = study.make_sampler(opts.sampler, opts.seed)
         study.run_ray(
@@ -119,27 +123,28 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
     trials = [json.loads(p.read_text()) for p in study.trial_files(out)]
     outcome = SearchOutcome(trials=sorted(trials, key=lambda t: t["number"]))
     if opts.reduce:
-        _reduce_all(opts, space, case, outcome, out, say)
+        _reduce_all(opts, space, case, outcome, out, say, timeout)
     outcome.wall_s = time.perf_counter() - t0
     report.write_report(out, opts, space, outcome, command(opts))
     return outcome
 
 
-def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: Path, say) -> None:
+def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: Path, say, timeout_s: float) -> None:
     """Reduce the worst ``reduce_max`` violating trials and write each as a case (and ``--add-to``)."""
     failing = sorted((t for t in outcome.trials if t.get("violation")), key=lambda t: (t["margin"], t["number"]))
     base = nominal(load_yaml(case.path), space)
     found_dir = out / "found"
     extra = Path(opts.add_to) if opts.add_to else None
-    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn")) as pool:
+    with IsolatedPool(str(out / "reduce"), 1, run_trial_job, (str(case.path), space.objective)) as pool:
         for t in failing[: opts.reduce_max]:
             count = [0]
 
             def still_fails(values: dict, t=t, count=count) -> tuple[bool, dict]:
                 count[0] += 1
-                name = f"{case.name}__t{t['number']:04d}_r{count[0]}"
-                args = (str(case.path), values, name, str(out / "reduce"), space.objective)
-                r = pool.submit(run_trial, *args).result()
+                job = TrialJob(f"{case.name}__t{t['number']:04d}_r{count[0]}", timeout_s, t["number"], values)
+                got: list = []
+                pool.run([job], got.append)
+                r = as_trial(got[0], job)
                 return bool(r.get("violation")), r
 
             values, steps = reduce.reduce_failure(t["values"], base, still_fails)

@@ -11,8 +11,6 @@ finished: its values may differ from the local backend's (the README says so).
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -21,8 +19,9 @@ import optuna
 from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_text
 from tlsim.search.space import SearchSpace
-from tlsim.search.trial import run_trial
+from tlsim.search.trial import TrialJob, as_trial, run_trial, run_trial_job
 from tlsim.suite.backends import ray_session
+from tlsim.suite.pool import IsolatedPool
 
 SAMPLERS = ("tpe", "random")
 #: TPE's random start-up trials (Optuna's default is 10; the done-when runs 30 trials).
@@ -127,16 +126,26 @@ def _tell(study, trial, result: dict) -> None:
 
 
 def run_local(
-    study, space: SearchSpace, case_path: str, case_name: str, trials: int, workers: int, out: Path, on_result: Callable
+    study,
+    space: SearchSpace,
+    case_path: str,
+    case_name: str,
+    trials: int,
+    workers: int,
+    out: Path,
+    on_result: Callable,
+    timeout_s: float,
 ) -> None:
-    """Run trials until the study has ``trials`` finished ones, ``workers`` at a time in spawned processes."""
+    """Run trials until the study has ``trials`` finished ones, ``workers`` at a time in isolated
+    worker processes (:class:`~tlsim.suite.pool.IsolatedPool`): a trial past ``timeout_s`` [s] or
+    whose worker dies is an ``error`` trial (a failed trial for Optuna), and the search goes on."""
     optuna = _optuna()
     states = optuna.trial.TrialState
     # An interrupted run leaves trials RUNNING: rerun them with the values they were given.
     pending = [t for t in study.get_trials(deepcopy=False) if t.state == states.RUNNING]
     done = sum(t.state in (states.COMPLETE, states.FAIL) for t in study.get_trials(deepcopy=False))
-    # spawn: libsumo and pybullet want fresh processes (as the suite's workers).
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn")) as pool:
+    folder = str(out / "trials")
+    with IsolatedPool(folder, workers, run_trial_job, (case_path, space.objective)) as pool:
         while done < trials:
             batch = []
             while pending and len(batch) < workers:
@@ -145,17 +154,14 @@ def run_local(
             while len(batch) < min(workers, trials - done):
                 t = study.ask()
                 batch.append((t.number, space.suggest(t)))
-            futures = [
-                pool.submit(
-                    run_trial, case_path, values, trial_name(case_name, n), str(out / "trials"), space.objective
-                )
-                for n, values in batch
-            ]
-            for (number, _), fut in zip(batch, futures):
-                result = fut.result()
-                result["number"] = number
+            jobs = [TrialJob(trial_name(case_name, n), timeout_s, n, values) for n, values in batch]
+            got: dict = {}
+            pool.run(jobs, lambda r, got=got: got.__setitem__(r["name"], r))
+            for job in jobs:  # told in trial order, whatever order they finished in
+                result = as_trial(got[job.name], job)
+                result["number"] = job.number
                 write_trial(out, result)
-                _tell(study, number, result)
+                _tell(study, job.number, result)
                 on_result(result)
                 done += 1
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
@@ -77,3 +78,27 @@ def run_trial(case_path: str, values: dict, name: str, out: str, objective: str)
         "artifacts": r.get("artifacts", {}),
         "wall_s": r.get("wall_s"),
     }
+
+
+@dataclass(frozen=True)
+class TrialJob:
+    """One trial as a job for :class:`tlsim.suite.pool.IsolatedPool`: its case name, wall-clock
+    limit [s], trial number and values."""
+
+    name: str
+    timeout_s: float
+    number: int
+    values: dict
+
+
+def run_trial_job(job: TrialJob, out: str, case_path: str, objective: str) -> dict:
+    """The pool's target: :func:`run_trial` for ``job``."""
+    return run_trial(case_path, job.values, job.name, out, objective)
+
+
+def as_trial(result: dict, job: TrialJob) -> dict:
+    """A pool result as a trial result: an ``error`` made by the pool (a hung trial, a dead worker)
+    gets the trial's values and no margin."""
+    if "values" in result:
+        return result
+    return {**result, "values": job.values, "margin": None, "violation": False}

@@ -96,15 +96,16 @@ def cause_text(cause: dict) -> str:
     return str(cause.get("detail", kind))
 
 
-def error_result(job: Job, cause: dict, out: str | os.PathLike, wall_s: float) -> dict:
-    """The ``error`` result of ``job``, whose process hung or died, with the last lines it printed."""
+def error_result(job, cause: dict, out: str | os.PathLike, wall_s: float) -> dict:
+    """The ``error`` result of ``job`` (a :class:`Job`, or any object with ``name``), whose process
+    hung or died, with the last lines it printed."""
     tail = log_tail(log_path(out, job.name))
     reasons = [cause_text(cause)]
     if tail:
         reasons.append("last output: " + " | ".join(tail[-3:])[:400])
     return {
         "name": job.name,
-        "file": Path(job.path).name,
+        "file": Path(getattr(job, "path", "")).name,
         "status": "error",
         "reasons": reasons,
         "cause": {**cause, "log": str(log_path(out, job.name)), "log_tail": tail},

@@ -47,11 +47,16 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 2.0) -> None:
     threading.Thread(target=watch, name="tlsim-parent-watch", daemon=True).start()
 
 
-def _serve(conn, parent_pid: int, out: str, options: tuple) -> None:
-    """A worker's main: run each case the parent sends until it sends ``None``."""
+def run_suite_job(job: Job, out: str, *options) -> dict:
+    """The suite's target: run the case file of ``job`` (:func:`tlsim.suite.worker.run_case_file`)."""
     # lazy: the worker module pulls in the loop (torch, pybullet); the parent never needs it
     from tlsim.suite import worker
 
+    return worker.run_case_file(job.path, out, *options)
+
+
+def _serve(conn, parent_pid: int, out: str, target: Callable, options: tuple) -> None:
+    """A worker's main: run each job the parent sends until it sends ``None``."""
     os.setpgrp()  # a timeout kills this group: the worker and the loop workers it starts
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the workers
     _exit_with_parent(parent_pid)
@@ -61,7 +66,7 @@ def _serve(conn, parent_pid: int, out: str, options: tuple) -> None:
             return
         redirect_output(log_path(out, job.name))
         try:
-            result = worker.run_case_file(job.path, out, *options)
+            result = target(job, out, *options)
         except Exception as err:  # a bug in the runner, not in the case: report it, go on
             last = traceback.format_exc().strip().splitlines()[-1]
             result = {"name": job.name, "status": "error", "reasons": [f"worker raised {last}"], "wall_s": 0.0}
@@ -70,17 +75,18 @@ def _serve(conn, parent_pid: int, out: str, options: tuple) -> None:
 
 
 class _Slot:
-    """One worker process and the case it is running, if any."""
+    """One worker process and the job it is running, if any."""
 
-    def __init__(self, ctx, out: str, options: tuple) -> None:
+    def __init__(self, ctx, out: str, target: Callable, options: tuple) -> None:
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_serve, args=(child, os.getpid(), out, options), name="tlsim-suite-worker")
+        args = (child, os.getpid(), out, target, options)
+        self.proc = ctx.Process(target=_serve, args=args, name="tlsim-worker")
         self.proc.start()
         child.close()
-        self.job: Optional[Job] = None
+        self.job = None
         self.started = 0.0
 
-    def give(self, job: Job) -> None:
+    def give(self, job) -> None:
         self.job, self.started = job, time.monotonic()
         self.conn.send(job)
 
@@ -108,44 +114,75 @@ class _Slot:
         self.kill()
 
 
-def run_jobs(jobs: Sequence[Job], out: str, workers: int, on_result: OnResult, options: tuple = ()) -> None:
-    """Run ``jobs`` on ``workers`` isolated worker processes; ``on_result`` gets each result in
-    the parent as it arrives (an ``error`` result for a case that timed out or whose worker died).
+class IsolatedPool:
+    """``workers`` isolated worker processes, kept across :meth:`run` calls until :meth:`close`.
 
-    ``options``: the trailing arguments of :func:`tlsim.suite.worker.run_case_file`.
+    Args:
+        out: the output folder (logs go to ``out/logs/NAME.log``).
+        workers: at most this many processes at once.
+        target: a module-level function ``target(job, out, *options) -> dict`` run in the
+            workers (spawned, so it is passed by reference); ``job`` has ``name`` and
+            ``timeout_s`` [s].
+        options: the trailing arguments of ``target``.
     """
-    # spawn, not fork: a forked child would inherit the parent's libsumo/pybullet state.
-    ctx = mp.get_context("spawn")
-    pending = list(jobs)
-    slots: list[_Slot] = []
-    try:
-        while pending or any(s.job for s in slots):
-            for slot in [s for s in slots if s.job is None]:
-                if not pending:
-                    break
-                slot.give(pending.pop(0))
-            while pending and len(slots) < max(1, workers):
-                slot = _Slot(ctx, out, options)
-                slots.append(slot)
-                slot.give(pending.pop(0))
-            busy = [s for s in slots if s.job]
-            timeout = max(0.0, min(s.deadline for s in busy) - time.monotonic())
-            ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy], timeout=timeout)
-            for slot in busy:
-                finished = _collect(slot, ready, out, on_result)
-                if finished is False:
-                    slots.remove(slot)
-    finally:
-        for slot in slots:
+
+    def __init__(self, out: str, workers: int, target: Callable = run_suite_job, options: tuple = ()) -> None:
+        # spawn, not fork: a forked child would inherit the parent's libsumo/pybullet state.
+        self.ctx = mp.get_context("spawn")
+        self.out, self.workers, self.target, self.options = out, max(1, workers), target, options
+        self.slots: list[_Slot] = []
+
+    def __enter__(self) -> "IsolatedPool":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def run(self, jobs: Sequence, on_result: OnResult) -> None:
+        """Run ``jobs``; ``on_result`` gets each result in the parent as it arrives (an ``error``
+        result, :func:`tlsim.suite.jobs.error_result`, for a job that timed out or whose worker died)."""
+        pending = list(jobs)
+        try:
+            while pending or any(s.job for s in self.slots):
+                for slot in [s for s in self.slots if s.job is None]:
+                    if not pending:
+                        break
+                    slot.give(pending.pop(0))
+                while pending and len(self.slots) < self.workers:
+                    slot = _Slot(self.ctx, self.out, self.target, self.options)
+                    self.slots.append(slot)
+                    slot.give(pending.pop(0))
+                busy = [s for s in self.slots if s.job]
+                timeout = max(0.0, min(s.deadline for s in busy) - time.monotonic())
+                ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy], timeout=timeout)
+                for slot in busy:
+                    if _collect(slot, ready, self.out, on_result) is False:
+                        self.slots.remove(slot)
+        except BaseException:
+            self.close()  # an interrupted run leaves no job running
+            raise
+
+    def close(self) -> None:
+        for slot in self.slots:
             if slot.job:
                 slot.kill()
             else:
                 slot.stop()
+        self.slots = []
+
+
+def run_jobs(jobs: Sequence[Job], out: str, workers: int, on_result: OnResult, options: tuple = ()) -> None:
+    """Run the suite's ``jobs`` on ``workers`` isolated processes (see :class:`IsolatedPool`).
+
+    ``options``: the trailing arguments of :func:`tlsim.suite.worker.run_case_file`.
+    """
+    with IsolatedPool(out, workers, run_suite_job, options) as pool:
+        pool.run(jobs, on_result)
 
 
 def _collect(slot: _Slot, ready: list, out: str, on_result: OnResult) -> Optional[bool]:
     """Pass on what ``slot`` has to report: True (a result; the worker is free), False (the worker
-    died or was killed at its case's deadline; it is gone), None (still running)."""
+    died or was killed at its job's deadline; it is gone), None (still running)."""
     job = slot.job
     wall = time.monotonic() - slot.started
     if slot.conn in ready:
