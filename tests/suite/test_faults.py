@@ -57,6 +57,7 @@ def test_a_hang_and_a_dead_worker_are_errors_and_the_other_case_passes(tmp_path)
     assert len(suite.findall("testcase/error")) == 2
     html = (out / "report.html").read_text()
     assert html.count("<tr class='error'>") == 2 and f"logs/{HANG}.log" in html
+    assert html.count("<td>1 error</td>") == 2  # the matrix counts them as errors, not as skipped
 
     # Resume: nothing that finished is run again, errors included ...
     again = _run(cases, out)

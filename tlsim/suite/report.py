@@ -31,18 +31,22 @@ CELL_KEYS = (
 
 
 def matrix(results: list[dict]) -> dict:
-    """``{(agent, perception): {group: {"R","A","S","F","cases","skipped","acc"}}}``.
+    """``{(agent, perception): {group: {"R","A","S","F","G","cases","skipped","errors","acc"}}}``.
+
+    A case without metrics counts as ``errors`` (it could not be judged) or ``skipped`` (no model).
 
     ``acc`` lists the selector accuracies of the cell's cases that have one (none without
     perception); the cell shows their mean: where the counts tie, it separates recognizers.
     """
     cells: dict = defaultdict(
-        lambda: defaultdict(lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "G": 0, "cases": 0, "skipped": 0, "acc": []})
+        lambda: defaultdict(
+            lambda: {"R": 0, "A": 0, "S": 0, "F": 0, "G": 0, "cases": 0, "skipped": 0, "errors": 0, "acc": []}
+        )
     )
     for r in results:
         cell = cells[(r.get("agent", "?"), r.get("perception", "?"))][r.get("group", "nominal")]
         if r["status"] == "skipped" or not r.get("metrics"):
-            cell["skipped"] += 1
+            cell["errors" if r["status"] == "error" else "skipped"] += 1
             continue
         cell["cases"] += 1
         for key, short in CELL_KEYS:
@@ -61,12 +65,13 @@ def _rows(cells: dict) -> list[tuple[str, str]]:
 def _cell_text(c: dict | None) -> str:
     if not c:
         return "-"
+    extra = (f" +{c['errors']} error" if c["errors"] else "") + (f" +{c['skipped']} skipped" if c["skipped"] else "")
     if c["cases"] == 0:
-        return f"skipped ({c['skipped']})"
+        return extra.strip(" +")
     text = " ".join(f"{s}{c[s]}" for _, s in CELL_KEYS) + f" /{c['cases']}"
     if c["acc"]:
         text += f" sel {sum(c['acc']) / len(c['acc']):.2f}"
-    return text + (f" +{c['skipped']} skipped" if c["skipped"] else "")
+    return text + extra
 
 
 def write_junit(path: Path, results: list[dict]) -> None:
