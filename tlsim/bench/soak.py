@@ -4,13 +4,15 @@ Runs ``tlsim/TrafficLight-v0`` episode after episode (each ``reset`` builds a ne
 training loop does) for ``minutes`` of wall time and samples, at the start, after the first
 episode (the warm-up: imports, the recognizer, the worker processes) and at the end:
 
-* the process's resident memory (RSS) [MiB];
+* the process's resident memory (RSS) [MiB], and that of its process tree (the workers too);
 * its open file descriptors;
 * the loop's shared-memory blocks under ``/dev/shm`` (``tlsim-<pid>-*``, named by this process);
 * its child processes (the camera mode's render and recognition workers, SUMO under TraCI).
 
 Growth is reported from the warm-up sample to the end, per episode, so that start-up costs do not
-read as a leak. The default is the pipelined camera mode with ViTLR-3 on ``int8``: it has the most
+read as a leak, and as least-squares slopes over every episode after the first and over the
+second half alone: memory that is still settling (allocator arenas, caches filling) flattens out
+in the second half, a leak keeps its slope. The default is the pipelined camera mode with ViTLR-3 on ``int8``: it has the most
 moving parts (worker processes, shared frame rings).
 """
 
@@ -40,13 +42,30 @@ def sample() -> dict:
     """RSS [MiB], open fds, /dev/shm segments and live child processes of this process, now."""
     me = psutil.Process()
     shm = Path("/dev/shm")
+    kids = _children(me)
+    tree = me.memory_info().rss + sum(_rss(k) for k in kids)
     return {
         "rss_mib": round(me.memory_info().rss / 2**20, 1),
+        "tree_rss_mib": round(tree / 2**20, 1),
         "open_fds": me.num_fds(),
         # the loop names its blocks tlsim-<pid>-<hex> (tlsim.loop.frames): other processes' are not counted
         "shm_segments": len(list(shm.glob(f"tlsim-{os.getpid()}-*"))) if shm.is_dir() else None,
-        "children": len(_children(me)),
+        "children": len(kids),
     }
+
+
+def _rss(proc) -> int:
+    try:
+        return proc.memory_info().rss
+    except psutil.Error:  # it exited between the listing and now
+        return 0
+
+
+def slope(values: list[float]) -> Optional[float]:
+    """The least-squares slope of ``values`` against their index [unit per step], or None (< 2)."""
+    if len(values) < 2:
+        return None
+    return round(float(np.polyfit(np.arange(len(values), dtype=float), np.asarray(values, float), 1)[0]), 3)
 
 
 def _children(me) -> list:
@@ -74,9 +93,10 @@ def bench_soak(
     action = np.array([0.5], np.float32)
     episodes, steps = 0, 0
     warm = None
+    trace: list[dict] = []
     deadline = time.perf_counter() + minutes * 60.0
     try:
-        while time.perf_counter() < deadline or episodes < 2:
+        while time.perf_counter() < deadline or episodes < 3:  # a slope needs two after the warm-up
             env.reset(seed=seed + episodes)
             done = False
             while not done:
@@ -84,16 +104,20 @@ def bench_soak(
                 steps += 1
                 done = term or trunc
             episodes += 1
+            now = sample()
+            trace.append({"episode": episodes, "steps": steps, **now})
             if episodes == 1:
-                warm = sample()
+                warm = now
             if progress:
-                progress(f"soak: episode {episodes}, {steps} steps, {sample()}")
+                progress(f"soak: episode {episodes}, {steps} steps, {now}")
         end = sample()
     finally:
         env.close()
     time.sleep(1.0)  # let the workers' exits be reaped
     after_close = sample()
     later = max(episodes - 1, 1)
+    settled = trace[1:]  # after the warm-up episode
+    half = settled[len(settled) // 2 :]
     return {
         "config": cfg,
         "pid": os.getpid(),
@@ -104,6 +128,11 @@ def bench_soak(
         "end_before_close": end,
         "after_close": after_close,
         "rss_growth_mib_per_episode": round((end["rss_mib"] - warm["rss_mib"]) / later, 3),
+        "rss_slope_mib_per_episode": slope([t["rss_mib"] for t in settled]),
+        "rss_slope_second_half_mib_per_episode": slope([t["rss_mib"] for t in half]),
+        "tree_rss_slope_mib_per_episode": slope([t["tree_rss_mib"] for t in settled]),
+        "tree_rss_slope_second_half_mib_per_episode": slope([t["tree_rss_mib"] for t in half]),
+        "per_episode": trace,
         "fd_growth": end["open_fds"] - warm["open_fds"],
         "shm_growth": (end["shm_segments"] or 0) - (warm["shm_segments"] or 0),
         "children_left_after_close": after_close["children"],

@@ -1,0 +1,18 @@
+"""bench soak: back-to-back env episodes, sampled after each; nothing is left after close()."""
+
+from tlsim.bench.soak import bench_soak, slope
+
+
+def test_slope_is_the_least_squares_gradient():
+    assert slope([1.0]) is None
+    assert slope([10.0, 12.0, 14.0, 16.0]) == 2.0
+    assert slope([5.0, 5.0, 5.0]) == 0.0
+
+
+def test_a_short_soak_samples_every_episode_and_leaves_nothing_behind():
+    result = bench_soak(minutes=0.0, config={"perception": "noisy", "time_limit_s": 4.0}, seed=3)
+    assert result["episodes"] >= 2 and len(result["per_episode"]) == result["episodes"]
+    assert all(t["tree_rss_mib"] >= t["rss_mib"] > 0 for t in result["per_episode"])
+    assert result["rss_slope_mib_per_episode"] is not None
+    assert result["fd_growth"] == 0 and result["shm_left_after_close"] == 0
+    assert result["children_left_after_close"] == 0
