@@ -42,6 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="wall-clock limit of a trial [s] on --backend local (default: the suite's limit for the case)",
     )
+    p.add_argument(
+        "--pipeline",
+        default="auto",
+        choices=["auto", "on", "off"],
+        help="each trial's loop: auto/on renders and runs ViTLR in worker processes, off in one (the same results)",
+    )
     p.add_argument("--no-reduce", action="store_true", help="do not reduce failures or write cases")
     p.add_argument(
         "--reduce-max", type=int, default=5, help="reduce at most this many failures, worst first (default 5)"
@@ -65,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         reduce_max=args.reduce_max,
         ray_address=args.ray_address,
         trial_timeout_s=args.trial_timeout,
+        pipeline=args.pipeline,
     )
     try:
         outcome = run_search(opts)

@@ -38,6 +38,7 @@ class SearchOptions:
     ray_address: Optional[str] = None
     quiet: bool = False
     trial_timeout_s: Optional[float] = None
+    pipeline: str = "auto"
 
 
 @dataclass
@@ -113,12 +114,14 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
     say(f"search: {case.name}, {opts.trials} trials, {opts.sampler} seed {opts.seed}, {opts.backend} x {opts.workers}")
     timeout = case_timeout_s(case, opts.trial_timeout_s)
     if opts.backend == "local":
-        study.run_local(the_study, space, case_path, case.name, opts.trials, opts.workers, out, on_result, timeout)
+        study.run_local(
+            the_study, space, case_path, case.name, opts.trials, opts.workers, out, on_result, timeout, opts.pipeline
+        )
     else:
         sampler = study.make_sampler(opts.sampler, opts.seed)
         study.run_ray(
             name, sampler, storage, space, case_path, case.name, opts.trials, opts.workers, out, on_result,
-            opts.ray_address,
+            opts.ray_address, opts.pipeline,
         )  # fmt: skip
     trials = [json.loads(p.read_text()) for p in study.trial_files(out)]
     outcome = SearchOutcome(trials=sorted(trials, key=lambda t: t["number"]))
@@ -135,7 +138,8 @@ def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: P
     base = nominal(load_yaml(case.path), space)
     found_dir = out / "found"
     extra = Path(opts.add_to) if opts.add_to else None
-    with IsolatedPool(str(out / "reduce"), 1, run_trial_job, (str(case.path), space.objective)) as pool:
+    options = (str(case.path), space.objective, opts.pipeline)
+    with IsolatedPool(str(out / "reduce"), 1, run_trial_job, options) as pool:
         for t in failing[: opts.reduce_max]:
             count = [0]
 

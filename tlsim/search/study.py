@@ -135,6 +135,7 @@ def run_local(
     out: Path,
     on_result: Callable,
     timeout_s: float,
+    pipeline: str = "auto",
 ) -> None:
     """Run trials until the study has ``trials`` finished ones, ``workers`` at a time in isolated
     worker processes (:class:`~tlsim.suite.pool.IsolatedPool`): a trial past ``timeout_s`` [s] or
@@ -145,7 +146,7 @@ def run_local(
     pending = [t for t in study.get_trials(deepcopy=False) if t.state == states.RUNNING]
     done = sum(t.state in (states.COMPLETE, states.FAIL) for t in study.get_trials(deepcopy=False))
     folder = str(out / "trials")
-    with IsolatedPool(folder, workers, run_trial_job, (case_path, space.objective)) as pool:
+    with IsolatedPool(folder, workers, run_trial_job, (case_path, space.objective, pipeline)) as pool:
         while done < trials:
             batch = []
             while pending and len(batch) < workers:
@@ -178,6 +179,7 @@ def run_ray(
     out: Path,
     on_result: Callable,
     address: Optional[str] = None,
+    pipeline: str = "auto",
 ) -> None:
     """Run the trials with Ray Tune's Optuna searcher on the same study (``workers`` at a time)."""
     try:
@@ -205,7 +207,7 @@ def run_ray(
     def trainable(config: dict) -> dict:
         number = int(config["trial_number"])
         values = {p.path: config[p.path] for p in space.parameters}
-        result = run_trial(case_path, values, trial_name(case_name, number), trial_dir, objective)
+        result = run_trial(case_path, values, trial_name(case_name, number), trial_dir, objective, pipeline)
         result["number"] = number
         write_trial(out, result)  # the driver reads it back: Tune's result dicts are flattened
         return {"objective": result.get("objective", 1e9)}

@@ -46,8 +46,11 @@ def objective_value(margin: Optional[float]) -> float:
     return NO_EXPOSURE if margin is None else float(margin)
 
 
-def run_trial(case_path: str, values: dict, name: str, out: str, objective: str) -> dict:
+def run_trial(case_path: str, values: dict, name: str, out: str, objective: str, pipeline: str = "auto") -> dict:
     """Run one trial; never raises for the trial's own problem (that is ``status: error``).
+
+    ``pipeline``: the loop's :attr:`~tlsim.loop.EpisodeSpec.pipeline` (the same result either way;
+    ``auto`` renders and runs ViTLR in worker processes, about 2.4x faster on int8).
 
     Returns:
         ``{"name", "values", "status", "margin", "objective", "violation", "margins", "metrics",
@@ -59,7 +62,7 @@ def run_trial(case_path: str, values: dict, name: str, out: str, objective: str)
     except (ConfigError, ValueError) as err:
         return {**base, "status": "error", "reasons": [f"invalid case: {err}"], "margin": None, "violation": False}
     try:
-        r = run_case(case, Path(out), video_on_failure=False, pipeline="off")
+        r = run_case(case, Path(out), video_on_failure=False, pipeline=pipeline)
     except TlsimError as err:  # run_case reports a case's problems itself; this is a runner bug
         return {**base, "status": "error", "reasons": [str(err)], "margin": None, "violation": False}
     metrics = r.get("metrics") or {}
@@ -91,9 +94,9 @@ class TrialJob:
     values: dict
 
 
-def run_trial_job(job: TrialJob, out: str, case_path: str, objective: str) -> dict:
+def run_trial_job(job: TrialJob, out: str, case_path: str, objective: str, pipeline: str = "auto") -> dict:
     """The pool's target: :func:`run_trial` for ``job``."""
-    return run_trial(case_path, job.values, job.name, out, objective)
+    return run_trial(case_path, job.values, job.name, out, objective, pipeline)
 
 
 def as_trial(result: dict, job: TrialJob) -> dict:
