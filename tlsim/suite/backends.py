@@ -1,4 +1,5 @@
-"""Where cases run: ``local`` (a spawn-context process pool), ``ray`` (a Ray cluster) or ``inline``.
+"""Where cases run: ``local`` (isolated spawned workers, :mod:`tlsim.suite.pool`), ``ray`` (a Ray
+cluster, :mod:`tlsim.suite.ray_backend`) or ``inline``.
 
 Both call :func:`tlsim.suite.worker.run_case_file` once per case in a separate worker process
 (libsumo allows one simulation per process; a worker runs its cases one after another) and hand
