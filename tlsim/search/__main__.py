@@ -40,7 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=None,
         metavar="S",
-        help="wall-clock limit of a trial [s] on --backend local (default: the suite's limit for the case)",
+        help="wall-clock limit of a trial [s] (default: the suite's limit for the case)",
     )
     p.add_argument(
         "--pipeline",

@@ -121,7 +121,7 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
         sampler = study.make_sampler(opts.sampler, opts.seed)
         study.run_ray(
             name, sampler, storage, space, case_path, case.name, opts.trials, opts.workers, out, on_result,
-            opts.ray_address, opts.pipeline,
+            opts.ray_address, opts.pipeline, timeout,
         )  # fmt: skip
     trials = [json.loads(p.read_text()) for p in study.trial_files(out)]
     outcome = SearchOutcome(trials=sorted(trials, key=lambda t: t["number"]))

@@ -19,7 +19,7 @@ import optuna
 from tlsim.errors import TlsimError
 from tlsim.fsutil import atomic_write_text
 from tlsim.search.space import SearchSpace
-from tlsim.search.trial import TrialJob, as_trial, run_trial, run_trial_job
+from tlsim.search.trial import TrialJob, as_trial, run_trial_job
 from tlsim.suite.backends import ray_session
 from tlsim.suite.pool import IsolatedPool
 
@@ -180,8 +180,12 @@ def run_ray(
     on_result: Callable,
     address: Optional[str] = None,
     pipeline: str = "auto",
+    timeout_s: Optional[float] = None,
 ) -> None:
-    """Run the trials with Ray Tune's Optuna searcher on the same study (``workers`` at a time)."""
+    """Run the trials with Ray Tune's Optuna searcher on the same study (``workers`` at a time).
+
+    Each trial runs in an isolated process under its Tune trial, within ``timeout_s`` [s] when
+    given (:class:`~tlsim.suite.pool.IsolatedPool`), as on the local backend."""
     try:
         import ray  # lazy: optional and slow to import; only --backend ray needs it
         from ray import tune  # lazy: as above
@@ -207,7 +211,11 @@ def run_ray(
     def trainable(config: dict) -> dict:
         number = int(config["trial_number"])
         values = {p.path: config[p.path] for p in space.parameters}
-        result = run_trial(case_path, values, trial_name(case_name, number), trial_dir, objective, pipeline)
+        job = TrialJob(trial_name(case_name, number), timeout_s or float("inf"), number, values)
+        got: list = []
+        with IsolatedPool(trial_dir, 1, run_trial_job, (case_path, objective, pipeline)) as pool:
+            pool.run([job], got.append)
+        result = as_trial(got[0], job)
         result["number"] = number
         write_trial(out, result)  # the driver reads it back: Tune's result dicts are flattened
         return {"objective": result.get("objective", 1e9)}

@@ -153,7 +153,8 @@ class IsolatedPool:
                     self.slots.append(slot)
                     slot.give(pending.pop(0))
                 busy = [s for s in self.slots if s.job]
-                timeout = max(0.0, min(s.deadline for s in busy) - time.monotonic())
+                nearest = min(s.deadline for s in busy)
+                timeout = None if nearest == float("inf") else max(0.0, nearest - time.monotonic())
                 ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy], timeout=timeout)
                 for slot in busy:
                     if _collect(slot, ready, self.out, on_result) is False:
