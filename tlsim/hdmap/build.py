@@ -13,7 +13,7 @@ import xml.sax
 from collections import defaultdict
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
@@ -89,6 +89,25 @@ def read_additional_programs(files: Iterable[Path]) -> dict[str, list[list[str]]
     return out
 
 
+def read_additional_durations(files: Iterable[Path]) -> dict[str, list[list[float]]]:
+    """Phase durations [s] of ``<tlLogic>`` elements in SUMO additional files, per tls id, in the
+    order of :func:`read_additional_programs` (call that first: it reports malformed files)."""
+    out: dict[str, list[list[float]]] = defaultdict(list)
+    for path in files:
+        for logic in ET.parse(path).getroot().iter("tlLogic"):
+            durations = [_duration(p.get("duration")) for p in logic.iter("phase")]
+            if durations:
+                out[logic.get("id", "")].append(durations)
+    return out
+
+
+def _duration(text: Optional[str]) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float("nan")  # SUMO would refuse it; no yellow time is taken from it
+
+
 def build_lanes(net) -> dict[str, Lane]:
     lanes = {}
     for edge in net.getEdges(withInternal=True):
@@ -133,8 +152,17 @@ def _signatures(programs: Sequence[Sequence[str]], n_links: int) -> list[tuple]:
     return sig
 
 
-def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], signals: SignalsSpec):
+def build(
+    net,
+    lanes: dict[str, Lane],
+    additional: dict[str, list[list[str]]],
+    signals: SignalsSpec,
+    additional_durations: Optional[dict[str, list[list[float]]]] = None,
+):
     """Links, groups, heads and lookup tables of the network.
+
+    ``additional_durations``: the phase durations of the ``additional`` programs [s], for the
+    groups' yellow times (without them, those programs add no yellow time).
 
     Returns:
         ``(links, groups, heads, stop_lines, index)``.
@@ -149,9 +177,15 @@ def build(net, lanes: dict[str, Lane], additional: dict[str, list[list[str]]], s
         for approach, ordered in _approach_groups(tls, lanes, additional):
             approach_groups = []
             programs = _programs(tls, additional)
+            durations = _durations(tls, additional_durations or {})
             for k, members in enumerate(ordered):
                 group = _signal_group(f"{tls_id}/{approach}/{k}", tls_id, approach, members, len(ordered), lanes)
-                group = replace(group, transitions=program_transitions(programs, group.link_indices[0]))
+                first = group.link_indices[0]
+                group = replace(
+                    group,
+                    transitions=program_transitions(programs, first),
+                    yellow_s=program_yellow_s(programs, durations, first),
+                )
                 groups[group.id] = group
                 approach_groups.append(group)
                 for link in _group_links(group, members):
@@ -228,6 +262,37 @@ def _programs(tls, additional: dict[str, list[list[str]]]) -> list[list[str]]:
     """Every program of ``tls`` (the net's and the additional files'), as lists of phase state strings."""
     programs = [[ph.state for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
     return programs + additional.get(tls.getID(), [])
+
+
+def _durations(tls, additional_durations: dict[str, list[list[float]]]) -> list[list[float]]:
+    """Phase durations [s] aligned with :func:`_programs`."""
+    net = [[float(ph.duration) for ph in prog.getPhases()] for _, prog in sorted(tls.getPrograms().items())]
+    return net + additional_durations.get(tls.getID(), [])
+
+
+def program_yellow_s(
+    programs: Sequence[Sequence[str]], durations: Sequence[Sequence[float]], link_index: int
+) -> Optional[float]:
+    """The shortest YELLOW that link ``link_index`` shows in ``programs`` [s], consecutive yellow
+    phases added up (cyclic), or ``None`` without one (or without durations)."""
+    runs = []
+    for prog, durs in zip(programs, durations):
+        if len(durs) != len(prog) or not prog:
+            continue
+        yellow = [link_index < len(ph) and SignalState.from_sumo(ph[link_index]) == SignalState.YELLOW for ph in prog]
+        if all(yellow) or not any(yellow):
+            continue
+        start = yellow.index(False)  # walk the cycle from a non-yellow phase: runs do not wrap
+        run = 0.0
+        for i in range(1, len(prog) + 1):
+            j = (start + i) % len(prog)
+            if yellow[j]:
+                run += durs[j]
+            elif run:
+                runs.append(run)
+                run = 0.0
+    finite = [r for r in runs if r == r and r > 0]  # NaN durations drop out
+    return min(finite) if finite else None
 
 
 def program_transitions(programs: Sequence[Sequence[str]], link_index: int) -> frozenset:

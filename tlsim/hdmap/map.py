@@ -59,8 +59,10 @@ class HDMap:
         net = _build.read_net(Path(net_file))
         lanes = _build.build_lanes(net)
         junctions = _build.build_junctions(net)
-        additional = _build.read_additional_programs([Path(a) for a in additional_files])
-        links, groups, heads, stop_lines, index = _build.build(net, lanes, additional, signals)
+        files = [Path(a) for a in additional_files]
+        additional = _build.read_additional_programs(files)
+        durations = _build.read_additional_durations(files)
+        links, groups, heads, stop_lines, index = _build.build(net, lanes, additional, signals, durations)
         if not links:
             raise NetworkError(
                 f"{Path(net_file).name}: the network has no traffic lights (no signalized connections)",

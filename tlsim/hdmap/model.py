@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Optional
 
 import numpy as np
 
@@ -112,6 +112,8 @@ class SignalGroup:
         transitions: the state changes its programs make, ``(from, to)`` pairs of
             :class:`~tlsim.signals.SignalState` (phase to next phase, cyclic, over every program
             the map was built from); empty when the map has no program for it.
+        yellow_s: the shortest YELLOW its programs show [s] (consecutive yellow phases add up);
+            ``None`` when they show none or the map has no program.
     """
 
     id: str
@@ -121,6 +123,7 @@ class SignalGroup:
     lanes: tuple[str, ...]
     arrow: Arrow
     transitions: frozenset = frozenset()
+    yellow_s: Optional[float] = None
 
 
 @dataclass(frozen=True)

@@ -175,7 +175,8 @@ class ClosedLoop:
                 raise
         self.localizer = Localizer(w.conditions.localization_noise, np.random.default_rng(w.seed + LOCALIZER_SALT))
         programs = {gid: g.transitions for gid, g in w.hdmap.groups.items() if g.transitions}
-        self.selector = EgoLaneSelector(w.camera, self.localizer.sigma, SelectorConfig(), programs)
+        yellows = {gid: g.yellow_s for gid, g in w.hdmap.groups.items() if g.yellow_s}
+        self.selector = EgoLaneSelector(w.camera, self.localizer.sigma, SelectorConfig(), programs, yellows)
         self.judge = Judge(w.hdmap)
         self.stats = SelectorStats()
         self.sensing.reset(w.seed, self.selector)

@@ -6,7 +6,12 @@ detection's score: a probability when the model has a calibration, see
 
 1. **Hold through gaps:** a frame with no selection, OFF or UNKNOWN keeps the last colour for up
    to ``hold_timeout_s`` after a frame last agreed with it; after that the output is UNKNOWN
-   (LED flicker, occlusion and missed detections are short; a real outage is not).
+   (LED flicker, occlusion and missed detections are short; a real outage is not). With
+   ``yellow_lead_s`` set, a YELLOW is not held past its programmed end: once it has been shown
+   for the group's yellow time (``SignalGroup.yellow_s``) less ``yellow_lead_s``, a gap turns it
+   RED, the program's next state (the recognizer can read the lamp change itself as OFF for half
+   a second, and a YELLOW held over it is a go shown at a red). Earlier in the yellow a gap still
+   holds it: a RED shown seconds early would ask a car that decided to go for a stop.
 2. **Evidence for a change:** a colour other than the output's is a *candidate*. Each frame that
    reads it adds its ``p`` to the candidate's evidence [confident frames]; a frame that reads the
    output's colour or a third colour ends the candidate, and so does a gap of more than
@@ -86,6 +91,8 @@ class ArbiterConfig:
         distance_scale_m: beyond ``near_m``, the need grows by its base every this many metres [m].
         crowd_weight: the need grows by this fraction of its base per crowding head.
         confidence_alpha: weight of the newest frame in the confidence average.
+        yellow_lead_s: how long before its programmed end a YELLOW held through a gap turns RED
+            [s] (rule 1); ``None``: held like any colour.
     """
 
     hold_timeout_s: float = 2.0
@@ -97,6 +104,7 @@ class ArbiterConfig:
     distance_scale_m: float = 40.0
     crowd_weight: float = 0.5
     confidence_alpha: float = 0.5
+    yellow_lead_s: Optional[float] = None
 
 
 class TemporalArbiter:
@@ -115,6 +123,7 @@ class TemporalArbiter:
         self._last_agree_t: Optional[float] = None
         self._last_colour: Optional[SignalState] = None
         self._group: Optional[str] = None
+        self._shown_since = 0.0  # when the output last changed colour [s]
         self._drop_candidate()
 
     def _drop_candidate(self) -> None:
@@ -153,6 +162,7 @@ class TemporalArbiter:
         crowd: int = 0,
         transitions: Optional[frozenset] = None,
         group: Optional[str] = None,
+        yellow_s: Optional[float] = None,
     ) -> SignalState:
         """Feed one frame; returns the arbitrated state.
 
@@ -166,6 +176,7 @@ class TemporalArbiter:
             transitions: the governing group's legal ``(from, to)`` changes (``None`` or empty:
                 :data:`DEFAULT_TRANSITIONS`).
             group: the governing group's id; a change starts afresh.
+            yellow_s: the governing group's programmed yellow time [s] (rule 1), if known.
         """
         if self.trace is not None:
             self.trace.append(
@@ -187,6 +198,10 @@ class TemporalArbiter:
                 self._drop_candidate()
             if self.state in _COLOURS and self.age_s(t_s) > cfg.hold_timeout_s:
                 self.state, self.confidence = S.UNKNOWN, 0.0
+            elif self._yellow_ran_out(t_s, transitions, yellow_s):
+                self.state = self._last_colour = S.RED
+                self._shown_since = t_s
+                self._drop_candidate()
             elif self.state in _COLOURS:
                 self.confidence *= 0.9
             return self.state
@@ -201,10 +216,20 @@ class TemporalArbiter:
         self._candidate_last_t = t_s
         if self._evidence >= self.need(raw, head_distance_m, crowd, transitions) - 1e-9:
             self.state = self._last_colour = raw
+            self._shown_since = t_s
             self.confidence = 0.0
             self._drop_candidate()
             self._agree(score, t_s)
         return self.state
+
+    def _yellow_ran_out(self, t_s: float, transitions, yellow_s: Optional[float]) -> bool:
+        """Rule 1's YELLOW: shown for its programmed time less the lead, where RED follows it."""
+        lead = self.config.yellow_lead_s
+        if lead is None or yellow_s is None or self.state != S.YELLOW:
+            return False
+        if t_s - self._shown_since < yellow_s - lead:
+            return False
+        return (S.YELLOW, S.RED) in (transitions or DEFAULT_TRANSITIONS)
 
     def _agree(self, score: float, t_s: float) -> None:
         a = self.config.confidence_alpha

@@ -142,6 +142,8 @@ class EgoLaneSelector:
         config: thresholds and arbitration.
         programs: each signal group's legal state changes (``SignalGroup.transitions``) by group
             id, for the arbiter; a group missing here gets the national default.
+        yellow_times: each signal group's programmed yellow time [s] (``SignalGroup.yellow_s``)
+            by group id, for the arbiter's yellow rule.
     """
 
     def __init__(
@@ -150,11 +152,13 @@ class EgoLaneSelector:
         localization_sigma: Sequence[float],
         config: SelectorConfig = SelectorConfig(),
         programs: Optional[Mapping[str, frozenset]] = None,
+        yellow_times: Optional[Mapping[str, float]] = None,
     ) -> None:
         self.camera = camera
         self.sigma = np.asarray(localization_sigma, dtype=float)
         self.config = config
         self.programs = dict(programs or {})
+        self.yellow_times = dict(yellow_times or {})
         self.arbiter = TemporalArbiter(config.arbiter)
 
     def reset(self) -> None:
@@ -240,6 +244,7 @@ class EgoLaneSelector:
             reading.crowd,
             self.programs.get(group),
             group,
+            self.yellow_times.get(group),
         )
         return SelectorOutput(state, self.arbiter.confidence, self.arbiter.age_s(t_s), raw, chosen, reading.projections)
 

@@ -35,11 +35,14 @@ from tlsim.signals import SignalState
 SCORED_RANGE_M = 120.0
 
 
-def replay(episode: dict, config: ArbiterConfig, programs: dict, calibration=None) -> dict:
+def replay(
+    episode: dict, config: ArbiterConfig, programs: dict, calibration=None, yellow_times: Optional[dict] = None
+) -> dict:
     """GoStats summary of ``config`` on one recorded episode.
 
     Args:
         programs: group id -> legal transitions.
+        yellow_times: group id -> programmed yellow time [s] (``SignalGroup.yellow_s``).
         calibration: a :class:`~tlsim.vitlr.calibration.StateCalibration` applied to the recorded
             scores (recordings made with raw scores), or ``None`` to use them as recorded.
     """
@@ -53,7 +56,8 @@ def replay(episode: dict, config: ArbiterConfig, programs: dict, calibration=Non
         group = row_in[5] if len(row_in) > 5 else lines.get(t)
         if calibration is not None and raw in ("RED", "YELLOW", "GREEN"):
             score = calibration(score, raw.lower())
-        shown = arb.update(None if raw is None else SignalState[raw], score, t, dist, crowd, programs.get(group), group)
+        state = None if raw is None else SignalState[raw]
+        shown = arb.update(state, score, t, dist, crowd, programs.get(group), group, (yellow_times or {}).get(group))
         row = truth.get(t)
         if row is None or row[1] is None or row[3] is None or row[3] > SCORED_RANGE_M:
             stats.gap()
@@ -75,14 +79,15 @@ def _line_numbers(trace: list) -> dict:
 
 
 def curve(
-    episodes: Sequence[dict], configs: Iterable[tuple[str, ArbiterConfig]], programs_of, calibration=None
+    episodes: Sequence[dict], configs: Iterable[tuple[str, ArbiterConfig]], signals: "SceneSignals", calibration=None
 ) -> list[dict]:
     """One point per config: false-go frames and episodes, green-start delay median and p90 [s]."""
     points = []
     for name, cfg in configs:
         frames, eps, delays, missed = 0, 0, [], 0
         for ep in episodes:
-            s = replay(ep, cfg, programs_of(ep["scene"]), calibration)
+            scene = ep["scene"]
+            s = replay(ep, cfg, signals.programs(scene), calibration, signals.yellow_times(scene))
             frames += s["false_go_frames"]
             eps += bool(s["false_go_frames"])
             delays += s["green_start_delays_s"]
@@ -127,19 +132,31 @@ def grid(base: ArbiterConfig = ArbiterConfig(), go_frames=(1.0, 2.0, 4.0, 6.0, 8
     return out
 
 
-def _programs_cache():
-    from tlsim.hdmap import HDMap  # lazy: sumolib reads the net
-    from tlsim.scenes import load_scene  # lazy: with the map
+class SceneSignals:
+    """Each scene's signal groups' legal transitions and yellow times, built once per scene."""
 
-    cache: dict = {}
+    def __init__(self) -> None:
+        self._cache: dict = {}
 
-    def programs_of(scene: str) -> dict:
-        if scene not in cache:
+    def _maps(self, scene: str) -> tuple[dict, dict]:
+        if scene not in self._cache:
+            from tlsim.hdmap import HDMap  # lazy: sumolib reads the net
+            from tlsim.scenes import load_scene  # lazy: with the map
+
             m = HDMap.from_scene(load_scene(scene))
-            cache[scene] = {gid: g.transitions for gid, g in m.groups.items() if g.transitions}
-        return cache[scene]
+            self._cache[scene] = (
+                {gid: g.transitions for gid, g in m.groups.items() if g.transitions},
+                {gid: g.yellow_s for gid, g in m.groups.items() if g.yellow_s},
+            )
+        return self._cache[scene]
 
-    return programs_of
+    def programs(self, scene: str) -> dict:
+        """Group id -> legal ``(from, to)`` changes."""
+        return self._maps(scene)[0]
+
+    def yellow_times(self, scene: str) -> dict:
+        """Group id -> programmed yellow time [s]."""
+        return self._maps(scene)[1]
 
 
 def plot_curve(points: list[dict], path: Path, default: Optional[str] = None, marks: Sequence = ()) -> None:
@@ -215,7 +232,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         from tlsim.vitlr.calibration import load_calibration  # lazy: only with --calibration
 
         cal = load_calibration(args.calibration)
-    points = curve(episodes, configs, _programs_cache(), cal)
+    points = curve(episodes, configs, SceneSignals(), cal)
     for p in points:
         print(
             f"{p['setting']:<40} false-go frames {p['false_go_frames']:>4} in {p['false_go_episodes']:>2} episodes, "
