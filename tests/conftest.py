@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from tlsim import sumo_home
+from tlsim.loop.scene_ref import NETGENERATE
 
 
 def pytest_collection_modifyitems(config, items):
@@ -34,22 +35,7 @@ def netgenerate_grid(tmp_path_factory) -> Path:
     """A 3x3 netgenerate grid with guessed traffic lights."""
     out = tmp_path_factory.mktemp("grid") / "grid.net.xml"
     subprocess.run(
-        [
-            str(sumo_home.binary("netgenerate")),
-            "--grid",
-            "--grid.number",
-            "3",
-            "--grid.length",
-            "200",
-            "--default.lanenumber",
-            "2",
-            "--tls.guess",
-            "true",
-            "--no-turnarounds",
-            "true",
-            "--output-file",
-            str(out),
-        ],
+        [str(sumo_home.binary("netgenerate")), *NETGENERATE["grid3"], "--output-file", str(out)],  # netgenerate:grid3
         check=True,
         capture_output=True,
         env=sumo_home.environment(),
