@@ -5,9 +5,11 @@
         [--add-to tests/regression/found/]
 
 The space file and the margins are documented in tlsim.search.space and tlsim.judge.margins. The
-study is in OUT/study.db: the same command resumes an interrupted search. Exit status: 0 when no
-trial violated, 1 when one did (its reduced case is in OUT/found/ and, with --add-to, there too),
-2 on a usage error.
+study is in OUT/study.db: the same command resumes an interrupted search. A trial fails when it
+violates the objective's margin or any other (a false go found while searching for reds is a
+failure too). Exit status: 0 when no trial failed, 1 when one did (its reduced case, expecting the
+safe outcome of each margin it violated, is in OUT/found/ and, with --add-to, there too), 2 on a
+usage error.
 """
 
 from __future__ import annotations
@@ -83,13 +85,15 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     best = outcome.best
     n = sum(bool(t.get("violation")) for t in outcome.trials)
+    other = sum(bool(t.get("violations")) and not t.get("violation") for t in outcome.trials)
     print(
         f"search: {len(outcome.trials)} trials, {n} violating (first at trial {outcome.first_violation or '-'}), "
+        f"{other} violating another margin only, "
         f"best {best['margin'] if best else None} at trial {best['number'] if best else '-'}; report {args.out}/report.html"
     )
     for path in outcome.written:
         print(f"FOUND {path}")
-    return 1 if n else 0
+    return 1 if n or other else 0
 
 
 if __name__ == "__main__":

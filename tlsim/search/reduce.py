@@ -76,10 +76,11 @@ def rebase_paths(data: dict, src_dir: Path, dst_dir: Path) -> dict:
     return out
 
 
-def found_case(case_path: str, values: dict, name: str, objective: str, margin: float, how: str, folder: Path) -> str:
+def found_case(case_path: str, values: dict, name: str, violated: dict, how: str, folder: Path) -> str:
     """The YAML text of the regression case for a reduced failure, to live in ``folder``.
 
-    ``how`` is the command of the search that found it.
+    ``violated``: ``{margin name: value}`` of the violations it shows (the objective's, and any
+    other margin's); ``how`` is the command of the search that found it.
     """
     src = Path(case_path).resolve()
     data = rebase_paths(apply(load_yaml(src), values), src.parent, folder)
@@ -87,12 +88,15 @@ def found_case(case_path: str, values: dict, name: str, objective: str, margin: 
     data["group"] = "found"
     data["tags"] = sorted(set(data.get("tags", [])) | {"found"})
     data["fast"] = False
-    data["description"] = f"Found by a search from {src.stem}: {objective} {margin:.3f}."
-    data["expect"] = dict(EXPECT[objective])
+    shown = ", ".join(f"{k} {v:.3f}" for k, v in sorted(violated.items()))
+    data["description"] = f"Found by a search from {src.stem}: {shown}."
+    data["expect"] = {}
+    for key in sorted(violated):
+        data["expect"].update(EXPECT[key])
     data.pop("exercises", None)  # the search changed the scenario: the original checks may not hold
     header = (
         f"# Found by tlsim.search: {how}\n"
-        f"# {objective} = {margin:.3f} (a violation: below 0), reduced to the parameters it needs.\n"
+        f"# {shown} (violations), reduced to the parameters it needs.\n"
         f"# expect is the safe outcome, so this case fails until the stack is fixed.\n"
     )
     return header + yaml.safe_dump(data, sort_keys=False, allow_unicode=True)

@@ -146,8 +146,10 @@ def _failures(out: Path, outcome) -> str:
         folder = Path(cases[-1]).parent if cases else out / "found"
         repro = f"python -m tlsim.suite --cases {folder} --filter name:{f['name']} --out out/found_check"
         vals = ", ".join(f"{k}={_fmt(v)}" for k, v in f["values"].items())
+        shown = ", ".join(f"{k} {_fmt(v)}" for k, v in (f.get("violations") or {}).items())
         parts.append(
-            f"<h3>{e(f['name'])}</h3><p>trial {f['trial']}, margin {_fmt(f['margin'])}; reduced values: {e(vals)}</p>"
+            f"<h3>{e(f['name'])}</h3><p>trial {f['trial']}, margin {_fmt(f['margin'])}; violations: {e(shown)}; "
+            f"reduced values: {e(vals)}</p>"
             f"{img}<p>{link}</p><p>reproduce: <code>{e(repro)}</code></p>"
         )
     return "\n".join(parts)

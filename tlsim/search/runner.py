@@ -14,7 +14,7 @@ from tlsim.errors import ConfigError, TlsimError
 from tlsim.fsutil import atomic_write_text
 from tlsim.search import reduce, report, study
 from tlsim.search.space import load_space, nominal
-from tlsim.search.trial import TrialJob, as_trial, run_trial_job
+from tlsim.search.trial import TrialJob, as_trial, run_trial_job, violated
 from tlsim.suite.case import load_case
 from tlsim.suite.pool import IsolatedPool
 from tlsim.suite.runner import case_timeout_s
@@ -108,6 +108,8 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
 
     def on_result(r: dict) -> None:
         flag = "VIOLATION" if r.get("violation") else r["status"]
+        others = [k for k in _violations(r) if k != space.objective]
+        flag += f" (also violates {', '.join(others)})" if others else ""
         say(f"  trial {r['number']:>4}: {space.objective} {r.get('margin')}  {flag}  {json.dumps(r['values'])}")
 
     case_path = str(case.path)
@@ -132,9 +134,20 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
     return outcome
 
 
+def _violations(trial: dict) -> list[str]:
+    """The margins a trial violates (older trial files lack the list: it is read from their margins)."""
+    if "violations" in trial:
+        return list(trial["violations"])
+    return violated(trial.get("margins") or {})
+
+
 def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: Path, say, timeout_s: float) -> None:
     """Reduce the worst ``reduce_max`` violating trials and write each as a case (and ``--add-to``)."""
-    failing = sorted((t for t in outcome.trials if t.get("violation")), key=lambda t: (t["margin"], t["number"]))
+    # The objective's violations first, worst first; then trials that violate another margin only.
+    failing = sorted(
+        (t for t in outcome.trials if _violations(t)),
+        key=lambda t: (not t.get("violation"), t["margin"] if t.get("violation") else 0.0, t["number"]),
+    )
     base = nominal(load_yaml(case.path), space)
     found_dir = out / "found"
     extra = Path(opts.add_to) if opts.add_to else None
@@ -149,14 +162,16 @@ def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: P
                 got: list = []
                 pool.run([job], got.append)
                 r = as_trial(got[0], job)
-                return bool(r.get("violation")), r
+                return bool(set(_violations(r)) & set(_violations(t))), r
 
             values, steps = reduce.reduce_failure(t["values"], base, still_fails)
             name = f"found_{case.name}_{opts.sampler}{opts.seed}_t{t['number']:04d}"
             how = command(opts) + f"  (trial {t['number']})"
-            record = {"trial": t["number"], "margin": t["margin"], "values": values, "steps": steps, "name": name}
+            shown = {k: (t.get("margins") or {}).get(k) for k in _violations(t)}
+            record = {"trial": t["number"], "margin": t["margin"], "violations": shown, "values": values}
+            record.update(steps=steps, name=name)
             for folder in filter(None, (found_dir, extra)):
-                text = reduce.found_case(str(case.path), values, name, space.objective, t["margin"], how, folder)
+                text = reduce.found_case(str(case.path), values, name, shown, how, folder)
                 path = reduce.write_case(folder, name, text)
                 outcome.written.append(str(path))
                 record.setdefault("cases", []).append(str(path))

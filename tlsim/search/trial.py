@@ -14,7 +14,7 @@ from typing import Optional
 
 from tlsim.config import from_dict, load_yaml
 from tlsim.errors import ConfigError, TlsimError
-from tlsim.judge.margins import is_violation
+from tlsim.judge.margins import MARGINS, is_violation
 from tlsim.search.space import apply
 from tlsim.suite.case import Case, CaseSpec
 from tlsim.suite.worker import run_case
@@ -46,6 +46,11 @@ def objective_value(margin: Optional[float]) -> float:
     return NO_EXPOSURE if margin is None else float(margin)
 
 
+def violated(margins: dict) -> list[str]:
+    """The names of the margins in ``margins`` that show a violation (:data:`MARGINS`), sorted."""
+    return sorted(k for k, v in (margins or {}).items() if k in MARGINS and is_violation(k, v))
+
+
 def run_trial(case_path: str, values: dict, name: str, out: str, objective: str, pipeline: str = "auto") -> dict:
     """Run one trial; never raises for the trial's own problem (that is ``status: error``).
 
@@ -53,8 +58,10 @@ def run_trial(case_path: str, values: dict, name: str, out: str, objective: str,
     ``auto`` renders and runs ViTLR in worker processes, about 2.4x faster on int8).
 
     Returns:
-        ``{"name", "values", "status", "margin", "objective", "violation", "margins", "metrics",
-        "reasons", "events", "artifacts", "wall_s"}``; ``artifacts`` are relative to ``out``.
+        ``{"name", "values", "status", "margin", "objective", "violation", "violations", "margins",
+        "metrics", "reasons", "events", "artifacts", "wall_s"}``: ``violation`` is the objective's,
+        ``violations`` every margin below its bound (:func:`violated`); ``artifacts`` are
+        relative to ``out``.
     """
     base = {"name": name, "values": values}
     try:
@@ -74,6 +81,7 @@ def run_trial(case_path: str, values: dict, name: str, out: str, objective: str,
         "margin": margin,
         "objective": objective_value(margin),
         "violation": is_violation(objective, margin),
+        "violations": violated(margins),
         "margins": margins,
         "metrics": {k: metrics.get(k) for k in KEPT_METRICS},
         "reasons": r.get("reasons", []),
