@@ -47,11 +47,25 @@ def sample() -> dict:
     return {
         "rss_mib": round(me.memory_info().rss / 2**20, 1),
         "tree_rss_mib": round(tree / 2**20, 1),
+        "children_rss_mib": {_role(k): round(_rss(k) / 2**20, 1) for k in kids},
         "open_fds": me.num_fds(),
         # the loop names its blocks tlsim-<pid>-<hex> (tlsim.loop.frames): other processes' are not counted
         "shm_segments": len(list(shm.glob(f"tlsim-{os.getpid()}-*"))) if shm.is_dir() else None,
         "children": len(kids),
     }
+
+
+def _role(proc) -> str:
+    """A child's name for the report: the loop worker's role (``render``, ``recognize``) or its pid."""
+    try:
+        args = proc.cmdline()
+    except psutil.Error:
+        return str(proc.pid)
+    if "tlsim.loop.worker_main" in args:
+        i = args.index("tlsim.loop.worker_main")
+        if i + 1 < len(args):
+            return f"{args[i + 1]}-{proc.pid}"
+    return f"{os.path.basename(args[0]) if args else 'child'}-{proc.pid}"
 
 
 def _rss(proc) -> int:
