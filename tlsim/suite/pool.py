@@ -86,9 +86,16 @@ class _Slot:
         self.job = None
         self.started = 0.0
 
-    def give(self, job) -> None:
+    def give(self, job) -> bool:
+        """Hand ``job`` to this worker; False (and no job taken) if the worker is gone."""
+        if not self.proc.is_alive():
+            return False
+        try:
+            self.conn.send(job)
+        except (OSError, ValueError):  # the pipe broke: it died just now
+            return False
         self.job, self.started = job, time.monotonic()
-        self.conn.send(job)
+        return True
 
     @property
     def deadline(self) -> float:
@@ -147,12 +154,23 @@ class IsolatedPool:
                 for slot in [s for s in self.slots if s.job is None]:
                     if not pending:
                         break
-                    slot.give(pending.pop(0))
+                    if not slot.give(pending[0]):  # it exited after its last result: replace it
+                        slot.kill()
+                        self.slots.remove(slot)
+                        continue
+                    pending.pop(0)
                 while pending and len(self.slots) < self.workers:
                     slot = _Slot(self.ctx, self.out, self.target, self.options)
-                    self.slots.append(slot)
-                    slot.give(pending.pop(0))
+                    job = pending.pop(0)
+                    if slot.give(job):
+                        self.slots.append(slot)
+                    else:  # a worker that dies at its start: the job's error, not a retry loop
+                        slot.proc.join(_KILL_WAIT_S)
+                        on_result(error_result(job, describe_exit(slot.proc.exitcode), self.out, 0.0))
+                        slot.kill()
                 busy = [s for s in self.slots if s.job]
+                if not busy:
+                    continue
                 nearest = min(s.deadline for s in busy)
                 timeout = None if nearest == float("inf") else max(0.0, nearest - time.monotonic())
                 ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy], timeout=timeout)
