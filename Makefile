@@ -9,7 +9,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.tlsim-installed
 RKNN := rknn-toolkit2==2.5.0
 
-.PHONY: install demo test suite bench clean-venv
+.PHONY: install demo test suite repeat bench clean-venv
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +39,11 @@ test: install
 suite: install
 	$(BIN)/python -m tlsim.suite --baseline tests/regression/baseline.json --out out/suite --workers 2
 	$(BIN)/python -m pytest -q -m slow
+
+# Every case three times in fresh processes: names each case whose results differ (out/repeat/repeat.md).
+# About three whole-suite runs; resumable like the suite.
+repeat: install
+	$(BIN)/python -m tlsim.suite --repeat 3 --workers 2 --no-video --out out/repeat
 
 bench: install
 	$(BIN)/python -m tlsim.bench traffic --json out/bench/traffic.json
