@@ -32,7 +32,7 @@ demo: install
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup --durations=15
 
 # The whole regression suite (every case, against the committed baseline; report in out/suite),
 # then the slow tests. An interrupted suite resumes: run `make suite` again.
