@@ -38,6 +38,22 @@ def test_the_reaction_lag_after_a_true_change_is_counted_apart():
     assert s["false_go_frames"] == 0 and s["lag_frames"] == 7 and s["strict_false_go_frames"] == 7
 
 
+def test_a_change_just_outside_the_scored_range_allows_the_lag_just_inside_it():
+    # The released-stack search's trial 14: red came on as the ego entered the 120 m range, and
+    # the two YELLOW frames after it were counted as a false go (the allowance forgot the yellow).
+    g = GoStats()
+    for i in range(10):
+        g.gap(i * DT, S.YELLOW)  # a line ahead, beyond the range: unscored, but the truth counts
+    _feed(g, [S.RED] * 20, [S.YELLOW] * 2 + [S.RED] * 18, t0=10 * DT)
+    s = g.summary()
+    assert s["false_go_frames"] == 0 and s["lag_frames"] == 2
+    g = GoStats()
+    for _ in range(10):
+        g.gap()  # no line ahead: nothing known, nothing allowed
+    _feed(g, [S.RED] * 20, [S.YELLOW] * 2 + [S.RED] * 18, t0=10 * DT)
+    assert g.summary()["false_go_frames"] == 2
+
+
 def test_yellow_long_after_the_last_true_yellow_is_a_false_go():
     g = GoStats()
     truths = [S.YELLOW] * 5 + [S.RED] * 60

@@ -393,7 +393,7 @@ class ClosedLoop:
                 cause = false_go_cause(out, camera, pose, heads, nearby)
             self.stats.update(true_state, out.state, t_s, stop.distance_m, cause, stop.lane_id)
         elif self.sensing.scored:
-            self.stats.gap()
+            self.stats.gap(t_s, true_state)
         if stop is not None and self.sensing.scored:
             # The distance bins reach past SELECTOR_RANGE_M (to 200 m, binned apart): how far out it is right.
             self.stats.update_distance(true_state, out.state, stop.distance_m)

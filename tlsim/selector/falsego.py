@@ -181,8 +181,17 @@ class GoStats:
                 ev.heads.append(cause[1])
         return True
 
-    def gap(self) -> None:
-        """An unscored frame (no line ahead, or out of range): ends a false-go run and a pending onset."""
+    def gap(self, t_s: Optional[float] = None, truth: Optional[SignalState] = None) -> None:
+        """An unscored frame (no line ahead, or out of range): ends a false-go run and a pending onset.
+
+        With its time and true state (a line ahead, beyond the scored range), the truth still
+        counts for the reaction allowance: a change just outside the range allows the frames just
+        inside it as it would anywhere.
+        """
+        if t_s is not None and truth is not None:
+            for go, allowed_by in _ALLOWS.items():
+                if truth in allowed_by:
+                    self._last_allowed[go] = t_s
         self._close()
         if self._onset_t is not None:
             self.missed += 1

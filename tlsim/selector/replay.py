@@ -60,7 +60,8 @@ def replay(
         shown = arb.update(state, score, t, dist, crowd, programs.get(group), group, (yellow_times or {}).get(group))
         row = truth.get(t)
         if row is None or row[1] is None or row[3] is None or row[3] > SCORED_RANGE_M:
-            stats.gap()
+            known = row is not None and row[1] is not None
+            stats.gap(t, SignalState[row[1]] if known else None)
             continue
         stats.update(t, SignalState[row[1]], shown, row[3], None, group)
     return stats.summary()

@@ -85,9 +85,9 @@ class SelectorStats:
         elif output == truth and truth != SignalState.UNKNOWN:
             row[_CORRECT] += 1
 
-    def gap(self) -> None:
+    def gap(self, t_s: Optional[float] = None, truth: Optional[SignalState] = None) -> None:
         """A frame that is not scored (see :meth:`GoStats.gap`)."""
-        self.go.gap()
+        self.go.gap(t_s, truth)
 
     @property
     def frames(self) -> int:
