@@ -1,5 +1,8 @@
 """bench soak: back-to-back env episodes, sampled after each; nothing is left after close()."""
 
+import subprocess
+import sys
+
 from tlsim.bench.soak import bench_soak, slope
 
 
@@ -10,7 +13,13 @@ def test_slope_is_the_least_squares_gradient():
 
 
 def test_a_short_soak_samples_every_episode_and_leaves_nothing_behind():
-    result = bench_soak(minutes=0.0, config={"perception": "noisy", "time_limit_s": 4.0}, seed=3)
+    # A child that was there before the soak (a test runner's) is not the soak's to count.
+    elder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    try:
+        result = bench_soak(minutes=0.0, config={"perception": "noisy", "time_limit_s": 4.0}, seed=3)
+    finally:
+        elder.kill()
+        elder.wait()
     assert result["episodes"] >= 2 and len(result["per_episode"]) == result["episodes"]
     assert all(t["tree_rss_mib"] >= t["rss_mib"] > 0 for t in result["per_episode"])
     assert result["rss_slope_mib_per_episode"] is not None

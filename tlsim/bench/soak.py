@@ -38,11 +38,14 @@ DEFAULT_CONFIG = {
 }
 
 
-def sample() -> dict:
-    """RSS [MiB], open fds, /dev/shm segments and live child processes of this process, now."""
+def sample(ignore: frozenset = frozenset()) -> dict:
+    """RSS [MiB], open fds, /dev/shm segments and live child processes of this process, now.
+
+    ``ignore``: pids of children that were there before the soak (a test runner's, say): not counted.
+    """
     me = psutil.Process()
     shm = Path("/dev/shm")
-    kids = _children(me)
+    kids = [k for k in _children(me) if k.pid not in ignore]
     tree = me.memory_info().rss + sum(_rss(k) for k in kids)
     return {
         "rss_mib": round(me.memory_info().rss / 2**20, 1),
@@ -102,7 +105,8 @@ def bench_soak(
 ) -> dict:
     """Run episodes for ``minutes``; returns the samples, the episode count and the growth figures."""
     cfg = dict(DEFAULT_CONFIG if config is None else config)
-    start = sample()
+    before = frozenset(k.pid for k in _children(psutil.Process()))
+    start = sample(before)
     env = gym.make("tlsim/TrafficLight-v0", config=cfg)
     action = np.array([0.5], np.float32)
     episodes, steps = 0, 0
@@ -118,17 +122,17 @@ def bench_soak(
                 steps += 1
                 done = term or trunc
             episodes += 1
-            now = sample()
+            now = sample(before)
             trace.append({"episode": episodes, "steps": steps, **now})
             if episodes == 1:
                 warm = now
             if progress:
                 progress(f"soak: episode {episodes}, {steps} steps, {now}")
-        end = sample()
+        end = sample(before)
     finally:
         env.close()
     time.sleep(1.0)  # let the workers' exits be reaped
-    after_close = sample()
+    after_close = sample(before)
     later = max(episodes - 1, 1)
     settled = trace[1:]  # after the warm-up episode
     half = settled[len(settled) // 2 :]
