@@ -5,8 +5,8 @@ from tlsim.planning import Observation, load_agent
 from tlsim.signals import SignalState as S
 
 
-def obs(state, d, v, leader=None):
-    return Observation(0.0, v, 0.0, d, state, 1.0, 0.0, leader, 0.0 if leader else None, 13.89)
+def obs(state, d, v, leader=None, yellow_s=None, a=0.0):
+    return Observation(0.0, v, a, d, state, 1.0, 0.0, leader, 0.0 if leader else None, 13.89, yellow_s)
 
 
 def test_reference_agents_load():
@@ -66,3 +66,41 @@ def test_bad_agents(tmp_path):
     f.write_text("X = 1\n")
     with pytest.raises(TlsimError, match="make_agent"):
         load_agent(str(f))
+
+
+def test_stop_line_does_not_go_at_yellow_when_it_cannot_clear_before_red():
+    # The released-stack search's trial 22: 13.9 m/s, 41.7 m from the line at the first YELLOW
+    # read, cross4's 3.0 s yellow. It cannot stop comfortably (it needs 46 m), so the yellow rule
+    # says go; but at 13.9 m/s the line is 3.0 s away and the yellow (less the 0.4 s lag
+    # allowance) ends first: it must stop, which b_max (16 m) allows.
+    a = load_agent("stop_line")
+    assert a.act(obs(S.YELLOW, 41.7, 13.9)) > -1.0  # the map does not know the yellow: goes
+    a.reset()
+    assert a.act(obs(S.YELLOW, 41.7, 13.9, yellow_s=3.0)) < -2.0  # stops
+    assert a.act(obs(S.YELLOW, 35.0, 13.0, yellow_s=3.0)) < -2.0  # and keeps its decision
+    a.reset()
+    assert a.act(obs(S.YELLOW, 41.7, 13.9, yellow_s=4.0)) > -1.0  # a 4 s yellow: it clears in time
+    a.reset()
+    assert a.act(obs(S.YELLOW, 20.0, 13.9, yellow_s=3.0)) > -1.0  # near the line: goes
+    a.reset()
+    # tjunction_yellow_inside_dilemma: 30.5 m at 11.9 m/s, accelerating at 1.3 m/s^2 towards the
+    # 13.89 m/s limit, reaches the line in 2.3 s (2.6 s at constant speed) with 2.6 s of the
+    # yellow left: it goes, as before.
+    assert a.act(obs(S.YELLOW, 30.5, 11.9, yellow_s=3.0, a=1.3)) > -1.0
+    a.reset()
+    assert a.act(obs(S.YELLOW, 32.0, 11.9, yellow_s=3.0)) < -2.0  # not accelerating: 2.7 s, stops
+    a.reset()
+    # Neither a stop at b_max (16.1 m) nor a clear in time: committed, it goes.
+    assert a.act(obs(S.YELLOW, 15.0, 13.9, yellow_s=0.5)) > -1.0
+    a.reset()
+    lag = load_agent("stop_line", yellow_lag_s=0.0)
+    assert lag.act(obs(S.YELLOW, 41.0, 13.9, yellow_s=3.0)) > -1.0  # 2.95 s to the line: clears
+
+
+def test_time_to_reach():
+    from tlsim.planning.stop_line import time_to_reach
+
+    assert time_to_reach(30.0, 10.0, 0.0, 13.89) == pytest.approx(3.0)
+    assert time_to_reach(30.0, 10.0, 2.0, 30.0) == pytest.approx((220.0**0.5 - 10.0) / 2.0)
+    # 1 s to the 12 m/s limit covering 11 m, then 19 m at 12 m/s.
+    assert time_to_reach(30.0, 10.0, 2.0, 12.0) == pytest.approx(1.0 + 19.0 / 12.0)

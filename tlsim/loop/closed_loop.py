@@ -442,6 +442,7 @@ class ClosedLoop:
             None if leader is None else leader[1],
             None if leader is None else leader[2],
             lane.speed_mps,
+            None if stop is None else self.hdmap.groups[stop.link.group_id].yellow_s,
         )
 
     def apply(self, accel_mps2: float) -> StepRecord:

@@ -30,6 +30,8 @@ class Observation:
         signal_confidence: in [0, 1]. signal_age_s: seconds since it was last confirmed.
         leader_gap_m, leader_speed_mps: bumper gap [m] and speed [m/s] of the vehicle ahead, ``None`` if none.
         speed_limit_mps: speed limit of the current lane [m/s].
+        yellow_s: the programmed yellow time of the signal group governing the next stop line
+            [s] (the HD map's ``SignalGroup.yellow_s``), ``None`` when the map does not know it.
     """
 
     t_s: float
@@ -42,6 +44,7 @@ class Observation:
     leader_gap_m: Optional[float]
     leader_speed_mps: Optional[float]
     speed_limit_mps: float
+    yellow_s: Optional[float] = None
 
 
 class Agent(Protocol):

@@ -10,6 +10,11 @@
   distance), otherwise go. A car slower than a crawl (``CRAWL_MPS``) that has not crossed the line
   always stops: a standing car inside the margin can stop, whatever the rule's reaction term says
   (a YELLOW misread after red once sent a car standing 1.1 m before the line across on red).
+  A go must also clear: when the observation knows the group's programmed yellow time
+  (``yellow_s``) and the car, at its speed and acceleration (up to the limit), would reach the
+  line only after that yellow less ``yellow_lag_s`` (how late perception may see the onset), it
+  stops instead, braking up to ``b_max``, if that stops it before the line. A car that can neither stop comfortably nor clear
+  in time is in the dilemma zone: a go there is a red crossing, a hard stop is not.
 - UNKNOWN / OFF: conservative: treated as red (stop while ``b_max`` can still stop the car before
   the line); it keeps waiting at the line until a colour is known.
 - GREEN: go.
@@ -17,6 +22,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Optional
 
@@ -31,12 +37,22 @@ CRAWL_MPS = 1.0
 
 @dataclass(frozen=True)
 class StopLineParams:
-    """Decision parameters: reaction time [s], comfortable and maximum deceleration [m/s^2], stop margin [m]."""
+    """Decision parameters.
+
+    Attributes:
+        t_reaction_s: reaction time of the yellow rule [s].
+        b_comf_mps2, b_max_mps2: comfortable and maximum deceleration [m/s^2].
+        margin_m: where the bumper stops before the line [m].
+        yellow_lag_s: how much later than the true onset perception may first show a yellow [s]
+            (the time a go must clear the line in is the programmed yellow less this).
+        obey_signals: ``False`` ignores the lights (a baseline that runs reds).
+    """
 
     t_reaction_s: float = 1.0
     b_comf_mps2: float = 3.0
     b_max_mps2: float = 6.0
     margin_m: float = 1.5
+    yellow_lag_s: float = 0.4
     obey_signals: bool = True
 
 
@@ -77,9 +93,7 @@ class StopLinePlanner:
             stop = can_still_stop
         elif state == SignalState.YELLOW:
             if self._yellow_decision is None:
-                self._yellow_decision = can_stop(obs.stop_distance_m, v, p.t_reaction_s, p.b_comf_mps2) or (
-                    v < CRAWL_MPS and obs.stop_distance_m > -0.5
-                )
+                self._yellow_decision = self._stops_at_yellow(obs, can_still_stop)
             stop = self._yellow_decision
         if stop and obs.stop_distance_m > -0.5:
             acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
@@ -88,3 +102,26 @@ class StopLinePlanner:
             if need > 1.0 or d < 0.3:
                 acc = min(acc, -need if d > 0.05 else -p.b_max_mps2)
         return acc
+
+    def _stops_at_yellow(self, obs: Observation, can_still_stop: bool) -> bool:
+        """The decision at a yellow's first observation: ``True`` to stop, ``False`` to go."""
+        p, v, d = self.params, obs.speed_mps, obs.stop_distance_m
+        if can_stop(d, v, p.t_reaction_s, p.b_comf_mps2) or (v < CRAWL_MPS and d > -0.5):
+            return True
+        if obs.yellow_s is None or not can_still_stop or d <= 0.0:
+            return False
+        # A go that reaches the line after the yellow has ended crosses on red.
+        reach_s = time_to_reach(d, v, max(obs.accel_mps2, 0.0), max(obs.speed_limit_mps, v))
+        return reach_s > obs.yellow_s - p.yellow_lag_s
+
+
+def time_to_reach(d_m: float, v_mps: float, a_mps2: float, v_max_mps: float) -> float:
+    """Time [s] to cover ``d_m`` [m] from ``v_mps`` [m/s], accelerating at ``a_mps2`` [m/s^2]
+    (>= 0) up to ``v_max_mps`` [m/s], then at that speed."""
+    if a_mps2 <= 1e-6 or v_mps >= v_max_mps:
+        return d_m / max(v_mps, 1e-3)
+    t1 = (v_max_mps - v_mps) / a_mps2
+    d1 = v_mps * t1 + 0.5 * a_mps2 * t1 * t1
+    if d1 >= d_m:
+        return (math.sqrt(v_mps * v_mps + 2.0 * a_mps2 * d_m) - v_mps) / a_mps2
+    return t1 + (d_m - d1) / v_max_mps
