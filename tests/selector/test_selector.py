@@ -137,7 +137,7 @@ def test_stopping_changes_are_quick_and_gaps_are_held():
     assert _stream(arb, [S.RED, S.RED], 2.0)[-1] == S.RED
 
 
-def test_a_yellow_held_past_its_programmed_end_turns_red_with_yellow_lead():
+def test_a_yellow_held_past_its_programmed_end_turns_red():
     # The released-stack search's trial 5: the recognizer read the yellow -> red change as OFF for
     # 0.5 s, and the YELLOW held over it was a go shown at a red.
     def run(cfg, gap_at_s):
@@ -145,9 +145,10 @@ def test_a_yellow_held_past_its_programmed_end_turns_red_with_yellow_lead():
         reads = [S.GREEN] * 20 + [S.YELLOW] * int(gap_at_s * 15) + [S.OFF] * 8
         return [arb.update(r, 0.9, i * DT, 20.0, 0, PROGRAM, "g", 3.0) for i, r in enumerate(reads)]
 
-    end = run(ArbiterConfig(), 2.9)  # the default holds the YELLOW through the gap
+    end = run(ArbiterConfig(yellow_lead_s=None), 2.9)  # off: the YELLOW is held through the gap
     assert end[-8:] == [S.YELLOW] * 8
-    out = run(ArbiterConfig(yellow_lead_s=0.3), 2.9)  # 2.8 s shown, a 3 s yellow: it ran out
+    assert ArbiterConfig().yellow_lead_s == 0.3
+    out = run(ArbiterConfig(), 2.9)  # 2.8 s shown, a 3 s yellow: it ran out
     assert out[-9] == S.YELLOW and out[-8:] == [S.RED] * 8
     # Earlier in the yellow a gap holds it: a RED shown seconds early would ask a go for a stop.
     mid = run(ArbiterConfig(yellow_lead_s=0.3), 1.0)

@@ -92,7 +92,8 @@ class ArbiterConfig:
         crowd_weight: the need grows by this fraction of its base per crowding head.
         confidence_alpha: weight of the newest frame in the confidence average.
         yellow_lead_s: how long before its programmed end a YELLOW held through a gap turns RED
-            [s] (rule 1); ``None``: held like any colour.
+            [s] (rule 1; less than the planner's ``yellow_lag_s``, 0.4 s, so that a car that
+            decided to go has crossed before a RED is shown); ``None``: held like any colour.
     """
 
     hold_timeout_s: float = 2.0
@@ -104,7 +105,7 @@ class ArbiterConfig:
     distance_scale_m: float = 40.0
     crowd_weight: float = 0.5
     confidence_alpha: float = 0.5
-    yellow_lead_s: Optional[float] = None
+    yellow_lead_s: Optional[float] = 0.3
 
 
 class TemporalArbiter:
