@@ -13,8 +13,9 @@
   A go must also clear: when the observation knows the group's programmed yellow time
   (``yellow_s``) and the car, at its speed and acceleration (up to the limit), would reach the
   line only after that yellow less ``yellow_lag_s`` (how late perception may see the onset), it
-  stops instead, braking up to ``b_max``, if that stops it before the line. A car that can neither stop comfortably nor clear
-  in time is in the dilemma zone: a go there is a red crossing, a hard stop is not.
+  stops instead, braking up to ``b_max``, if that stops it before the line. A car that can
+  neither stop comfortably nor clear in time is in the dilemma zone: a go there is a red
+  crossing, a hard stop is not.
 - UNKNOWN / OFF: conservative: treated as red (stop while ``b_max`` can still stop the car before
   the line); it keeps waiting at the line until a colour is known.
 - GREEN: go.
