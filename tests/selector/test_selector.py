@@ -164,6 +164,25 @@ def test_a_yellow_held_past_its_programmed_end_turns_red():
     assert set(shown[2:]) == {S.YELLOW}
 
 
+def test_a_green_after_a_yellow_past_its_time_is_judged_as_after_red():
+    # The released-stack search's trial 8: a far YELLOW misread timed out to UNKNOWN, and the true
+    # GREEN that followed stayed unconfirmed (YELLOW -> GREEN is not in the program) to the line.
+    def run(yellow_s, gap_frames):
+        arb = TemporalArbiter()
+        reads = [S.YELLOW] * 8 + [None] * gap_frames + [S.GREEN] * 60
+        return [arb.update(r, 0.9, i * DT, 90.0, 0, PROGRAM, "g", yellow_s) for i, r in enumerate(reads)]
+
+    after = run(3.0, 45)  # the GREEN reads start 3.5 s after the YELLOW was first shown
+    assert after[7] == S.YELLOW and after[8 + 44] == S.UNKNOWN
+    first_green = after.index(S.GREEN)
+    # RED -> GREEN at 90 m: go_frames x (1 + 60 / 40) = 20 confident frames, 23 reads at 0.9.
+    assert first_green - (8 + 45) == 22
+    # Without the program's yellow time the change stays illegal, and within it too.
+    assert S.GREEN not in run(None, 45)
+    within = run(3.0, 5)  # the GREEN reads start 0.9 s into the yellow
+    assert within.index(S.GREEN) * DT >= 3.0
+
+
 def test_a_new_governing_group_starts_afresh():
     arb = TemporalArbiter()
     _stream(arb, [S.RED] + [S.GREEN] * 20)

@@ -46,6 +46,10 @@ detection's score: a probability when the model has a calibration, see
    :data:`DEFAULT_TRANSITIONS` applies (:data:`DEFAULT_TRANSITION_SET`: the Vienna Convention's
    sequence as Germany, the UK and most of Europe run it, with and without RED_YELLOW, which also
    holds every US/Canada program). A change of governing group (the next junction) starts afresh.
+   A YELLOW output for longer than the group's yellow time (``yellow_s``) is judged as the RED
+   the program has moved on to: a GREEN after it is the legal RED -> GREEN, not the illegal
+   YELLOW -> GREEN (a far misread YELLOW, timed out to UNKNOWN, otherwise kept a true GREEN
+   unconfirmed until 3 m before the line: the released-stack search's trial 8).
 
 Why: a wrong GREEN is the misread that makes a stopping car go (a 0.5 s GREEN blip on a red arrow
 3 m before the line made a car run a red; three GREEN blips at 80-40 m made one accelerate), and
@@ -136,10 +140,22 @@ class TemporalArbiter:
         """Seconds since a frame last agreed with the output (inf if never)."""
         return float("inf") if self._last_agree_t is None else t_s - self._last_agree_t
 
-    def need(self, target: SignalState, head_distance_m: Optional[float], crowd: int, transitions) -> float:
-        """Evidence [confident frames] a change from the last colour to ``target`` needs (rule 2)."""
+    def need(
+        self,
+        target: SignalState,
+        head_distance_m: Optional[float],
+        crowd: int,
+        transitions,
+        t_s: Optional[float] = None,
+        yellow_s: Optional[float] = None,
+    ) -> float:
+        """Evidence [confident frames] a change from the last colour to ``target`` needs (rule 2).
+
+        ``t_s`` [s] and ``yellow_s`` [s], where given, let a YELLOW past its programmed time count
+        as the RED that follows it (rule 3).
+        """
         cfg = self.config
-        prev = self._last_colour
+        prev = self._reference(t_s, transitions, yellow_s)
         if prev is None and target in (S.RED, S.RED_YELLOW):
             return 0.0
         if prev == target:  # the same colour again after a gap that timed out (a truck hid the head)
@@ -215,13 +231,20 @@ class TemporalArbiter:
             self._candidate = raw
         self._evidence += float(score)
         self._candidate_last_t = t_s
-        if self._evidence >= self.need(raw, head_distance_m, crowd, transitions) - 1e-9:
+        if self._evidence >= self.need(raw, head_distance_m, crowd, transitions, t_s, yellow_s) - 1e-9:
             self.state = self._last_colour = raw
             self._shown_since = t_s
             self.confidence = 0.0
             self._drop_candidate()
             self._agree(score, t_s)
         return self.state
+
+    def _reference(self, t_s: Optional[float], transitions, yellow_s: Optional[float]) -> Optional[SignalState]:
+        """The colour a change is judged from: the last one, or RED for a YELLOW past its time."""
+        prev = self._last_colour
+        if prev != S.YELLOW or t_s is None or yellow_s is None or t_s - self._shown_since < yellow_s:
+            return prev
+        return S.RED if (S.YELLOW, S.RED) in (transitions or DEFAULT_TRANSITIONS) else prev
 
     def _yellow_ran_out(self, t_s: float, transitions, yellow_s: Optional[float]) -> bool:
         """Rule 1's YELLOW: shown for its programmed time less the lead, where RED follows it."""
