@@ -31,7 +31,7 @@ class Streamed:
     def __init__(self, log: list, name: str = "base") -> None:
         self.log, self.name = log, name
 
-    def for_camera(self):
+    def for_camera(self, camera=None):
         return Streamed(self.log, f"stream{len([e for e in self.log if e[0] == 'fork'])}")
 
     def reset(self) -> None:
@@ -107,6 +107,7 @@ def test_a_rig_episode_reads_tele_far_out_and_wide_near_the_line_and_repeats():
     loop, result = _rig_episode()
     rig = loop.sensing.rig_report()
     assert rig["frames_by_camera"]["tele"] > 0 and rig["frames_by_camera"]["wide"] > 0 and rig["switches"] >= 1
+    assert rig["models"] == {"wide": None, "tele": None}  # gt-boxes reads no model
     far = [r for r in result.records if r.stop_distance_m is not None and r.stop_distance_m > 150]
     near = [r for r in result.records if r.stop_distance_m is not None and 0 < r.stop_distance_m < 30]
     assert far and near

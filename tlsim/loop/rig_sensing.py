@@ -31,9 +31,15 @@ from tlsim.selector.camera_select import CameraSelectConfig, CameraSelector, che
 
 
 def camera_streams(base, rig: Rig) -> dict:
-    """One recognizer per camera of ``rig``: ``base.for_camera()`` where it can fork, else ``base`` itself."""
+    """One recognizer per camera of ``rig``: ``base.for_camera(name)`` where it can fork (a
+    stream of its own, or another model for that camera), else ``base`` itself."""
     fork = getattr(base, "for_camera", None)
-    return {c.name: (fork() if callable(fork) else base) for c in rig.cameras}
+    return {c.name: (fork(c.name) if callable(fork) else base) for c in rig.cameras}
+
+
+def stream_models(streams: dict) -> dict:
+    """The model folder name each camera's stream reads with (``None`` where it has none)."""
+    return {name: getattr(getattr(rec, "model_dir", None), "name", None) for name, rec in streams.items()}
 
 
 def reset_streams(streams: dict) -> None:
@@ -58,9 +64,10 @@ class RigRecognizer:
     def __init__(self, base, rig: Rig) -> None:
         self.base, self.rig = base, rig
         self.streams = camera_streams(base, rig)
-        depth = int(getattr(base, "history_frames", 0) or 0)
+        depth = max(int(getattr(r, "history_frames", 0) or 0) for r in [base, *self.streams.values()])
         self._history = {c.name: collections.deque(maxlen=max(depth, 1)) for c in rig.cameras}
         self._depth = depth
+        self._streaming_s: dict = {}  # (camera, chip) -> a per-camera model's streaming latency [s]
         self.reset()
 
     def reset(self) -> None:
@@ -98,14 +105,24 @@ class RigRecognizer:
         return float(est(chip)) if callable(est) else 0.0
 
     def frame_latency_s(self, frame, chip: str = "rv1126") -> Optional[float]:
-        """NPU time [s] of a frame that switches camera: the full multi-frame pass; else ``None`` (streaming)."""
-        est = getattr(self.base, "npu_latency_s", None)
-        if not self.is_switch(frame) or not callable(est):
+        """NPU time [s] of ``frame`` where it is not the base's streaming figure: a frame that
+        switches camera costs that camera model's full multi-frame pass, a frame of a camera with
+        a model of its own that model's streaming pass; else ``None`` (the base's streaming figure)."""
+        rec = self.streams.get(frame.camera, self.base)
+        est = getattr(rec, "npu_latency_s", None)
+        if not callable(est):
             return None
-        try:
-            return float(est(chip, streaming=False))
-        except TypeError:  # a timing model without a full-pass figure
+        if self.is_switch(frame):
+            try:
+                return float(est(chip, streaming=False))
+            except TypeError:  # a timing model without a full-pass figure
+                return None
+        if getattr(rec, "model_dir", None) == getattr(self.base, "model_dir", None):
             return None
+        key = (frame.camera, chip)
+        if key not in self._streaming_s:
+            self._streaming_s[key] = float(est(chip))
+        return self._streaming_s[key]
 
 
 class RigSensing(CameraSensing):
@@ -154,6 +171,7 @@ class RigSensing(CameraSensing):
         return {
             "cameras": list(self.rig.names),
             "mode": "select",
+            "models": stream_models(self.rig_recognizer.streams),
             "frames_by_camera": dict(self.frames_by_camera),
             "switches": self.chooser.switches,
             # the selected stream's NPU rate, its switches' full passes included
@@ -177,8 +195,12 @@ class AllCameras:
         return {name: self.streams[name].infer(materialize(frame)) for name, frame in views.items()}
 
     def npu_latency_s(self, chip: str = "rv1126") -> float:
-        est = getattr(self.base, "npu_latency_s", None)
-        return len(self.rig) * float(est(chip)) if callable(est) else 0.0
+        """The streams' streaming NPU latencies [s] summed: one NPU runs them one after another."""
+        total = 0.0
+        for rec in self.streams.values():
+            est = getattr(rec, "npu_latency_s", None)
+            total += float(est(chip)) if callable(est) else 0.0
+        return total
 
 
 class BothSensing(CameraSensing):
@@ -235,6 +257,7 @@ class BothSensing(CameraSensing):
         return {
             "cameras": list(self.rig.names),
             "mode": "both",
+            "models": stream_models(self.all.streams),
             "frames_by_camera": dict(self.frames_by_camera),
             "switches": None,
             "npu_fps": None if self.budget_fps is None else round(self.budget_fps, 1),

@@ -13,6 +13,12 @@ the score values only, never which detections come out.
 
 ``python -m tlsim.recognition.vitlr --model models/vitlr3 --data data/stld --split val --backend onnx``
 fits that file: :mod:`tlsim.vitlr.calibrate` on this recognizer's detections (any backend).
+
+Per-camera models: a model folder's ``cameras.json`` (``{"tele": "vitlr3_tele"}``) names, for a
+rig camera, a sibling model folder whose model reads that camera's stream instead (a model
+fine-tuned on telephoto frames, so that the wide camera keeps the release's model unchanged).
+Each such model brings its own threshold, calibration and NPU timing; cameras the file does not
+name read with this folder's model.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from tlsim.deploy import npu
 from tlsim.deploy.onnx_export import ensure_onnx
 from tlsim.deploy.quant import read_quant
 from tlsim.deploy.runtime import StreamingVitlr, make_backend
+from tlsim.errors import ConfigError
 from tlsim.recognition.base import Detection
 from tlsim.signals import SignalState
 from tlsim.vitlr import calibrate
@@ -36,6 +43,36 @@ from tlsim.vitlr.model import load_model_dir
 
 #: Detections below this score never reach the selector, whatever the model's best-F1 threshold.
 MIN_SCORE = 0.05
+#: In a model folder: which sibling model folder reads which rig camera (see the module docstring).
+CAMERAS_FILE = "cameras.json"
+
+
+def camera_models(model_dir: str | os.PathLike) -> dict[str, Path]:
+    """The per-camera model folders ``model_dir/cameras.json`` names, by camera (``{}`` without it).
+
+    Raises:
+        ConfigError: the file is malformed, names a folder that is not a plain sibling name, or a
+            folder without a trained model.
+    """
+    path = Path(model_dir) / CAMERAS_FILE
+    if not path.is_file():
+        return {}
+    fix = 'write {"<camera>": "<sibling model folder>"}, e.g. {"tele": "vitlr3_tele"}, or delete the file'
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ConfigError(f"{path}: unreadable ({type(err).__name__})", fix) from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not an object of camera -> model folder", fix)
+    out = {}
+    for camera, name in data.items():
+        if not isinstance(name, str) or not name or Path(name).name != name or name in (".", ".."):
+            raise ConfigError(f"{path}: camera '{camera}' names {name!r}, not a sibling folder name", fix)
+        folder = Path(model_dir).parent / name
+        if not (folder / "weights.pt").is_file():
+            raise ConfigError(f"{path}: camera '{camera}' names {folder}, which has no trained model", fix)
+        out[str(camera)] = folder
+    return out
 
 
 class VitlrRecognizer:
@@ -66,6 +103,8 @@ class VitlrRecognizer:
         calibrated: bool = True,
     ) -> None:
         self.model_dir = Path(model_dir)
+        self._options = {"threads": threads, "progress": progress, "calibrated": calibrated}
+        self.camera_models = camera_models(self.model_dir)  # before the backend: a bad file fails fast
         model, self.meta = load_model_dir(self.model_dir)
         self.cfg = model.cfg
         # read before the backend: a corrupt file fails fast, not after a minute of RKNN build
@@ -90,8 +129,12 @@ class VitlrRecognizer:
     def reset(self) -> None:
         self.stream.reset()
 
-    def for_camera(self) -> "VitlrRecognizer":
-        """Another stream of this recognizer, on the same backend (one per camera of a rig)."""
+    def for_camera(self, camera: str | None = None) -> "VitlrRecognizer":
+        """The recognizer for one camera of a rig: the model ``cameras.json`` names for ``camera``
+        on the same backend kind, else another stream of this one on the same backend."""
+        folder = self.camera_models.get(camera) if camera is not None else None
+        if folder is not None:
+            return VitlrRecognizer(folder, self.backend_name, **self._options)
         other = copy.copy(self)
         other.stream = StreamingVitlr(self.backend, self.cfg, score_threshold=self.score_threshold)
         return other
