@@ -74,6 +74,19 @@ def test_camera_loop_with_gt_boxes(cross4):
     assert bins["0-50"]["frames"] > 0 and bins["0-50"]["accuracy"] > 0.8 and bins["150-200"]["accuracy"] is None
 
 
+def test_a_stepped_camera_loop_keeps_only_the_newest_frame(cross4):
+    """The env's path (observe / apply): an episode does not hold every frame it rendered."""
+    loop = build(_spec(None, 0, perception="gt-boxes", duration_s=15.0, **NEAR_RED), resources=cross4)
+    loop.reset()
+    for _ in range(12):
+        loop.observe()
+        rec = loop.apply(0.0)
+        assert rec.frame is not None and rec.frame.image.shape == (384, 640, 3)
+    assert [r.frame is not None for r in loop.records] == [False] * 11 + [True]
+    assert all(r.vehicles is None for r in loop.records[:-1])
+    loop.close()
+
+
 def test_same_seed_same_trajectory(cross4):
     a = _run(cross4, "oracle", 4, 30.0, duration_s=20.0)
     b = _run(cross4, "oracle", 4, 30.0, duration_s=20.0)

@@ -446,9 +446,17 @@ class ClosedLoop:
         )
 
     def apply(self, accel_mps2: float) -> StepRecord:
-        """Move the ego with ``accel_mps2`` [m/s^2], mirror it into SUMO and judge the step."""
+        """Move the ego with ``accel_mps2`` [m/s^2], mirror it into SUMO and judge the step.
+
+        Without ``keep_frames`` only the newest record keeps its frame, views and vehicles: a
+        caller stepping the loop (the env) reads them from the step's own record, and an episode
+        would otherwise hold every frame (0.7 MB each, about 1 MB a step with the rest).
+        """
         rec = self._guard(self._apply, accel_mps2)
         rec.frame = materialize(rec.frame)
+        if not self.keep_frames and len(self.records) > 1:
+            prev = self.records[-2]
+            prev.frame, prev.views, prev.vehicles = None, None, None
         return rec
 
     def _apply(self, accel_mps2: float) -> StepRecord:
