@@ -159,6 +159,9 @@ class PybulletScene:
         # lists ("issue extracting mesh from COLLADA/STL file"), both renderers load files.
         p = _pb()
         self.static_bodies = []
+        # pybullet caches every file it loads, by path, for the life of the process; each world's
+        # meshes get fresh temporary paths, so the cache would keep every episode's meshes.
+        p.setPhysicsEngineParameter(enableFileCaching=0, physicsClientId=self.client)
         folder = tempfile.mkdtemp(prefix="tlsim-world-")
         try:
             for material, mesh in layout.meshes.items():
