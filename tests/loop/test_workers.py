@@ -1,5 +1,6 @@
 """The pipelined loop: the same report as the sequential one, and workers that never outlive it."""
 
+import importlib
 import json
 import os
 import signal
@@ -121,6 +122,28 @@ def test_shared_workers_outlive_episodes_until_resources_close():
         second.run()
     assert not any(_alive(p) for p in pids)
     assert _leaked(os.getpid()) == before
+
+
+def test_a_pool_is_replaced_after_its_episodes_and_the_episode_is_the_same(monkeypatch):
+    """Workers are recycled every POOL_EPISODES episodes (pybullet's EGL plugin keeps a little of
+    every scene it builds); the fresh pool gives the same episode."""
+    build_module = importlib.import_module("tlsim.loop.build")  # (tlsim.loop.build is also the function)
+    monkeypatch.setattr(build_module, "POOL_EPISODES", 2)
+    before = _leaked(os.getpid())
+    spec = _spec("gt-boxes", "on", duration_s=1.0)
+    reports, detections, pids = [], [], []
+    with Resources() as res:
+        for _ in range(3):
+            loop = build(spec, resources=res)
+            pids.append(loop.workers.pids)
+            result = loop.run()
+            reports.append(_comparable(spec, result, loop))
+            detections.append([[(d.box, d.state, d.score) for d in r.detections] for r in result.records])
+        assert all(_alive(p) for p in pids[2]) and not any(_alive(p) for p in pids[0])
+    assert pids[0] == pids[1] != pids[2]
+    assert not any(_alive(p) for p in pids[2])
+    assert _leaked(os.getpid()) == before
+    assert reports[2] == reports[0] and detections[2] == detections[0] and any(detections[0])
 
 
 def test_a_dead_render_worker_is_a_clear_error():

@@ -43,6 +43,10 @@ class ExternalAgent:
 
 #: Worker pools (each a render and a recognition process) a :class:`Resources` keeps alive.
 MAX_POOLS = 2
+#: Episodes a worker pool serves before it is replaced by a fresh one: pybullet's EGL plugin
+#: keeps about 0.3 MiB of every scene built in a process (docs/experiments.md, 15.3), which
+#: this bounds for env users running thousands of episodes, at a few seconds' restart.
+POOL_EPISODES = 100
 
 
 class Resources:
@@ -58,23 +62,29 @@ class Resources:
         self._maps: dict = {}
         self._recognizers: dict = {}
         self._pools: dict = {}
+        self._served: dict = {}  # id(pool) -> episodes it was handed out for
 
     def workers(self, recipe: Optional[RecognizerRecipe], progress=None) -> WorkerPool:
         """The worker pool that renders, and runs ``recipe``'s recognizer if given (started once)."""
         key = repr(recipe)  # recipe arguments from YAML may be lists, which do not hash
         pool = self._pools.pop(key, None)
-        if pool is None or pool.broken:
+        if pool is None or pool.broken or self._served.get(id(pool), 0) >= POOL_EPISODES:
             if pool is not None:
+                self._served.pop(id(pool), None)
                 pool.close()
             pool = WorkerPool(recipe, progress)
+        self._served[id(pool)] = self._served.get(id(pool), 0) + 1
         self._pools[key] = pool  # the most recently used last
         while len(self._pools) > MAX_POOLS:  # a suite worker meets many recognizers: keep the latest
-            self._pools.pop(next(iter(self._pools))).close()
+            old = self._pools.pop(next(iter(self._pools)))
+            self._served.pop(id(old), None)
+            old.close()
         return pool
 
     def close(self) -> None:
         """Stop every worker process (safe to call twice; the caches stay)."""
         pools, self._pools = self._pools, {}
+        self._served = {}
         for pool in pools.values():
             pool.close()
 
