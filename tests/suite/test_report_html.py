@@ -11,13 +11,17 @@ from tlsim.suite.report import broken_links
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
 
 
+def test_report_html_has_no_broken_links(fast_run):
+    out, _ = fast_run
+    assert broken_links(out / "report.html") == []
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium is not installed (apt-get install chromium)")
 def test_report_html_screenshot(fast_run, tmp_path):
     import cv2
 
     out, _ = fast_run
     report = out / "report.html"
-    assert broken_links(report) == []
     shot = tmp_path / "report.png"
     proc = subprocess.run(
         [
