@@ -62,29 +62,24 @@ class Resources:
         self._maps: dict = {}
         self._recognizers: dict = {}
         self._pools: dict = {}
-        self._served: dict = {}  # id(pool) -> episodes it was handed out for
 
     def workers(self, recipe: Optional[RecognizerRecipe], progress=None) -> WorkerPool:
         """The worker pool that renders, and runs ``recipe``'s recognizer if given (started once)."""
         key = repr(recipe)  # recipe arguments from YAML may be lists, which do not hash
         pool = self._pools.pop(key, None)
-        if pool is None or pool.broken or self._served.get(id(pool), 0) >= POOL_EPISODES:
+        if pool is None or pool.broken or pool.episodes >= POOL_EPISODES:
             if pool is not None:
-                self._served.pop(id(pool), None)
                 pool.close()
             pool = WorkerPool(recipe, progress)
-        self._served[id(pool)] = self._served.get(id(pool), 0) + 1
+        pool.episodes += 1
         self._pools[key] = pool  # the most recently used last
         while len(self._pools) > MAX_POOLS:  # a suite worker meets many recognizers: keep the latest
-            old = self._pools.pop(next(iter(self._pools)))
-            self._served.pop(id(old), None)
-            old.close()
+            self._pools.pop(next(iter(self._pools))).close()
         return pool
 
     def close(self) -> None:
         """Stop every worker process (safe to call twice; the caches stay)."""
         pools, self._pools = self._pools, {}
-        self._served = {}
         for pool in pools.values():
             pool.close()
 

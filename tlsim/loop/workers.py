@@ -372,6 +372,8 @@ class WorkerPool:
 
     def __init__(self, recipe: Optional[RecognizerRecipe] = None, progress=None) -> None:
         self.recipe = recipe
+        #: Episodes this pool was handed out for (:class:`~tlsim.loop.build.Resources` replaces it after ``POOL_EPISODES``).
+        self.episodes = 0
         self.ring: Optional[FrameRing] = None
         self.recognizer: Optional[RemoteRecognizer] = None
         self._seq = 0
