@@ -12,6 +12,7 @@ from tlsim.render.isp import led_dark_frame_probability
 from tlsim.render.renderer import Renderer
 from tlsim.scenes import load_scene
 from tlsim.scenes.schema import Conditions, ExposureSpec, FlickerSpec, Occluder, SunSpec
+from tlsim.traffic.types import VehicleState
 
 CALM = ExposureSpec(mode="constant", ev_mean=0.0)
 NO_FLICKER = FlickerSpec(enabled=False)
@@ -182,3 +183,32 @@ def test_same_seed_same_frame(cross4):
     b = _render(hdmap, _approach_pose(-90.0), cond, seed=5, frames=2)
     assert all(np.array_equal(x.image, y.image) for x, y in zip(a, b))
     assert [l.to_json() for l in a[1].lights] == [l.to_json() for l in b[1].lights]
+
+
+def _car(vid, x, y, yaw, kind="car"):
+    length, height = (4.5, 1.5) if kind == "car" else (12.0, 3.2)
+    return VehicleState(vid, kind, "passenger", x, y, 0.0, yaw, 0.0, length, 1.8, height, "", (0, 0, 0, 255))
+
+
+def test_a_rebuilt_world_renders_the_frames_of_a_new_one(cross4):
+    """The render worker's world, rebuilt for the next episode's seed, draws that episode's frames to the bit."""
+    _, hdmap = cross4
+    cond = Conditions(time_of_day_h=16.0)
+    pose = _approach_pose(-60.0)
+    first = [_car("a", 4.8, -30.0, math.pi / 2, "bus"), _car("b", -4.8, 20.0, -math.pi / 2)]
+    second = [_car("c", 4.8, -25.0, math.pi / 2), _car("a", 12.0, 1.5, 0.0)]
+
+    def frames(r, vehicles):
+        r.sync(vehicles)
+        return [r.capture(pose, 10.0 + k / 15, STATES) for k in range(2)]
+
+    with Renderer(hdmap, cond, seed=3) as fresh:
+        want = frames(fresh, second)
+    with Renderer(hdmap, cond, seed=2) as owner:
+        frames(owner, first)
+        again = Renderer(hdmap, cond, seed=3, world=owner.backend)
+        got = frames(again, second)
+        again.close()  # leaves the world to its owner
+        assert owner.backend.client >= 0
+    assert all(np.array_equal(x.image, y.image) for x, y in zip(want, got))
+    assert [l.to_json() for l in want[1].lights] == [l.to_json() for l in got[1].lights]

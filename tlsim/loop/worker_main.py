@@ -21,7 +21,10 @@ from typing import Any, Optional
 
 from tlsim.loop.frames import FrameRing
 from tlsim.loop.workers import RecognizerRecipe, describe_error, frame_from
+from tlsim.render.backend import PybulletScene
+from tlsim.render.camera import Camera
 from tlsim.render.renderer import Renderer
+from tlsim.render.world import WorldLayout
 
 
 def _attach(desc: tuple) -> FrameRing:
@@ -32,7 +35,9 @@ def _attach(desc: tuple) -> FrameRing:
 
 
 def render_main(conn: Connection, tell: Optional[Connection]) -> None:
-    ring, renderer = None, None
+    # One pybullet world serves every episode: a new connection per episode would keep more
+    # of each episode's world in the EGL plugin (see PybulletScene.rebuild).
+    ring, renderer, world = None, None, None
     try:
         while True:
             msg = conn.recv()
@@ -46,7 +51,12 @@ def render_main(conn: Connection, tell: Optional[Connection]) -> None:
                 elif op == "open":
                     renderer = _close(renderer)
                     kw = msg[1]
-                    renderer = Renderer(kw.pop("hdmap"), kw.pop("conditions"), kw.pop("occluders"), **kw)
+                    want = kw.pop("renderer", "auto")
+                    if world is not None and want not in ("auto", world.renderer_name):
+                        world = _close(world)
+                    if world is None:
+                        world = PybulletScene(WorldLayout(), Camera(), want)
+                    renderer = Renderer(kw.pop("hdmap"), kw.pop("conditions"), kw.pop("occluders"), world=world, **kw)
                     conn.send(("ok", renderer.renderer_name))
                 elif op == "close":
                     renderer = _close(renderer)
@@ -65,6 +75,7 @@ def render_main(conn: Connection, tell: Optional[Connection]) -> None:
         return
     finally:
         _close(renderer)
+        _close(world)
         if ring is not None:
             ring.close()
 

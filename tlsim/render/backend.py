@@ -183,6 +183,24 @@ class PybulletScene:
         finally:
             shutil.rmtree(folder, ignore_errors=True)
 
+    def rebuild(self, layout: WorldLayout, camera: Camera) -> None:
+        """Show ``layout`` on this connection instead of the current world (the next episode in a worker).
+
+        The simulation is reset and the world loaded as a new scene loads it, so the frames are a
+        new scene's to the bit (the GL renderer draws coplanar faces in load order). Keeping the
+        connection and its EGL plugin costs less than a new one: the plugin keeps part of every
+        world given to it for the life of the process, and less of it this way.
+        """
+        p = _pb()
+        self.camera = camera
+        p.resetSimulation(physicsClientId=self.client)
+        self._pool.clear()
+        self._assigned.clear()
+        self._body_key.clear()
+        self._shapes.clear()
+        with _quiet_stdout():
+            self._build_static(layout)
+
     # ------------------------------------------------------------------ vehicles
     def _vehicle_shape(self, kind: str, length: float, width: float, height: float, paint: int) -> int:
         key = (kind, round(length, 2), round(width, 2), round(height, 2), paint)

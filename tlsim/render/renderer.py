@@ -75,6 +75,9 @@ class Renderer:
         share: another camera's renderer of the same car, whose pybullet world, layout and LED
             phases this one uses (see :class:`RigRenderer`); that renderer closes the world.
         sensor_salt: with ``share``, salts this camera's sensor stream (exposure walk, noise).
+        world: a pybullet world left by an earlier episode of this process (a render worker's),
+            rebuilt for this one (:meth:`PybulletScene.rebuild`: the same frames as a new one);
+            its owner closes it. ``renderer`` is then the world's.
     """
 
     def __init__(
@@ -89,14 +92,20 @@ class Renderer:
         isp_params: Optional[IspParams] = None,
         share: Optional["Renderer"] = None,
         sensor_salt: int = 0,
+        world: Optional[PybulletScene] = None,
     ) -> None:
         self.hdmap = hdmap
         self.camera = camera or Camera()
         self.conditions = realise(conditions)
         self._owns_backend = share is None
+        self._closes_backend = share is None and world is None
         if share is None:
             self.layout = build_layout(hdmap, tuple(occluders), seed=seed)
-            self.backend = PybulletScene(self.layout, self.camera, renderer)
+            if world is None:
+                self.backend = PybulletScene(self.layout, self.camera, renderer)
+            else:
+                world.rebuild(self.layout, self.camera)
+                self.backend = world
             self.rng = np.random.default_rng(seed + 7919)
             self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
             # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
@@ -127,7 +136,7 @@ class Renderer:
         return self.backend.renderer_name
 
     def close(self) -> None:
-        if self._owns_backend:
+        if self._closes_backend:
             self.backend.close()
         if self._noise_worker is not None:
             self._noise_worker.shutdown(wait=True)
