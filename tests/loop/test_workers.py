@@ -9,7 +9,6 @@ import sys
 import textwrap
 import threading
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -229,25 +228,3 @@ def test_ctrl_c_stops_the_workers(tmp_path):
         time.sleep(0.2)
     assert not any(_alive(p) for p in pids)
     assert _leaked(proc.pid) == []
-
-
-@pytest.mark.parametrize("pipeline", ["off", "on"])
-def test_the_next_episode_on_a_reused_world_is_a_fresh_worlds(pipeline):
-    """The render worker (``on``) and Resources (``off``) rebuild one pybullet world per episode;
-    an episode after another seed's gives the report and detections of one on a new world."""
-    first, second = replace(_spec("gt-boxes", pipeline, 2.0), seed=3), replace(_spec("gt-boxes", pipeline, 2.0), seed=4)
-    with Resources() as res:
-        build(first, resources=res).run()
-        loop = build(second, resources=res)
-        reused = loop.run()
-        reused_report = _comparable(second, reused, loop)
-        world = res._world
-        assert (world is not None) == (pipeline == "off")
-    assert world is None or world.client < 0  # closed with the Resources
-    loop = build(second)
-    fresh = loop.run()
-    assert reused_report == _comparable(second, fresh, loop)
-    assert [[(d.box, d.state) for d in r.detections] for r in reused.records] == [
-        [(d.box, d.state) for d in r.detections] for r in fresh.records
-    ]
-    assert any(r.detections for r in fresh.records)

@@ -6,7 +6,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tlsim.errors import TlsimError
 from tlsim.hdmap import HDMap
 from tlsim.render.camera import Pose
 from tlsim.render.isp import led_dark_frame_probability
@@ -213,13 +212,3 @@ def test_a_rebuilt_world_renders_the_frames_of_a_new_one(cross4):
         assert owner.backend.client >= 0
     assert all(np.array_equal(x.image, y.image) for x, y in zip(want, got))
     assert [l.to_json() for l in want[1].lights] == [l.to_json() for l in got[1].lights]
-
-
-def test_a_renderer_whose_world_was_rebuilt_for_another_episode_is_a_clear_error(cross4):
-    _, hdmap = cross4
-    with Renderer(hdmap, Conditions(), seed=1) as owner:
-        later = Renderer(hdmap, Conditions(), seed=2, world=owner.backend)
-        with pytest.raises(TlsimError, match="rebuilt for another episode"):
-            owner.capture(_approach_pose(-60.0), 10.0, STATES)
-        assert later.capture(_approach_pose(-60.0), 10.0, STATES).image.shape == (384, 640, 3)
-        later.close()

@@ -23,7 +23,6 @@ from tlsim.loop.spec import EpisodeSpec
 from tlsim.loop.workers import WORKER_THREADS, RecognizerRecipe, WorkerPool
 from tlsim.planning import load_agent
 from tlsim.recognition.noise_model import NoisyOracle, NoisyOracleParams, TrueState
-from tlsim.render.backend import PybulletScene
 from tlsim.render.presets import load_conditions
 from tlsim.render.rig import Rig
 from tlsim.scenes.loader import Scene
@@ -51,12 +50,11 @@ POOL_EPISODES = 100
 
 
 class Resources:
-    """Scenes, maps, recognizers, worker processes and the pybullet world reused by the episodes of one process.
+    """Scenes, maps, recognizers and worker processes reused by the episodes of one process.
 
     A recognizer is reset at the start of every episode, so reusing one gives the same
-    detections as building it afresh; the world is rebuilt for every episode, which gives the
-    same frames as a new one. :meth:`close` stops the worker processes and closes the world (the
-    env calls it from ``env.close()``); it is also a context manager.
+    detections as building it afresh. :meth:`close` stops the worker processes (the env calls
+    it from ``env.close()``); it is also a context manager.
     """
 
     def __init__(self) -> None:
@@ -64,7 +62,6 @@ class Resources:
         self._maps: dict = {}
         self._recognizers: dict = {}
         self._pools: dict = {}
-        self._world: Optional[PybulletScene] = None
 
     def workers(self, recipe: Optional[RecognizerRecipe], progress=None) -> WorkerPool:
         """The worker pool that renders, and runs ``recipe``'s recognizer if given (started once)."""
@@ -80,21 +77,11 @@ class Resources:
             self._pools.pop(next(iter(self._pools))).close()
         return pool
 
-    def render_world(self, renderer: str = "auto") -> PybulletScene:
-        """The pybullet world of the renderers in this process (opened on first use; see :meth:`PybulletScene.reused`)."""
-        self._world = PybulletScene.reused(self._world, renderer)
-        return self._world
-
     def close(self) -> None:
-        """Stop every worker process and close the world (safe to call twice; the caches stay)."""
+        """Stop every worker process (safe to call twice; the caches stay)."""
         pools, self._pools = self._pools, {}
-        world, self._world = self._world, None
-        try:
-            for pool in pools.values():
-                pool.close()
-        finally:
-            if world is not None:
-                world.close()
+        for pool in pools.values():
+            pool.close()
 
     def __enter__(self) -> "Resources":
         return self
@@ -175,16 +162,8 @@ def build(
         removed_signals=frozenset(spec.removed_signals),
         leader=spec.leader,
     )
-    owned = res if resources is None else None  # what this loop alone started: workers, the world
-    return ClosedLoop(
-        world,
-        agent,
-        sensing,
-        keep_frames=spec.outputs.keep_frames,
-        workers=workers,
-        owned=owned,
-        render_world=res.render_world if frames and workers is None else None,
-    )
+    owned = res if resources is None and workers is not None else None
+    return ClosedLoop(world, agent, sensing, keep_frames=spec.outputs.keep_frames, workers=workers, owned=owned)
 
 
 def in_worker(perception: str) -> bool:

@@ -130,9 +130,6 @@ class ClosedLoop:
             worker processes, overlapping with this one; ``None`` renders here, one stage after
             the other. The result is the same either way.
         owned: closed with the loop (the workers :func:`~tlsim.loop.build` started for it alone).
-        render_world: ``renderer name -> PybulletScene``, the world a renderer in this process
-            rebuilds for each episode (:meth:`tlsim.loop.build.Resources.render_world`); ``None``:
-            each episode's renderer opens its own.
 
     Public read-outs: :attr:`time_s`, :attr:`elapsed_s`, :attr:`progress_m`, :attr:`arrived`,
     :attr:`done`, :attr:`route`, :attr:`first_stop`, :meth:`governing`, :attr:`last_frame`,
@@ -140,18 +137,10 @@ class ClosedLoop:
     """
 
     def __init__(
-        self,
-        world: EpisodeWorld,
-        agent,
-        sensing: Sensing,
-        keep_frames: bool = False,
-        workers=None,
-        owned=None,
-        render_world: Optional[Callable] = None,
+        self, world: EpisodeWorld, agent, sensing: Sensing, keep_frames: bool = False, workers=None, owned=None
     ) -> None:
         self.world, self.agent, self.sensing = world, agent, sensing
         self.workers, self._owned = workers, owned
-        self._render_world = render_world
         self.hdmap = world.hdmap
         self.seed = world.seed
         self.keep_frames = keep_frames
@@ -226,19 +215,12 @@ class ClosedLoop:
 
     def _renderer(self):
         w = self.world
-        world = self._render_world(w.renderer) if self._render_world is not None else None
         if len(w.rig) > 1:
             return RigRenderer(
-                w.hdmap, w.conditions, w.scene.spec.occluders, rig=w.rig, seed=w.seed, renderer=w.renderer, world=world
+                w.hdmap, w.conditions, w.scene.spec.occluders, rig=w.rig, seed=w.seed, renderer=w.renderer
             )
         return Renderer(
-            w.hdmap,
-            w.conditions,
-            w.scene.spec.occluders,
-            seed=w.seed,
-            renderer=w.renderer,
-            camera=w.camera,
-            world=world,
+            w.hdmap, w.conditions, w.scene.spec.occluders, seed=w.seed, renderer=w.renderer, camera=w.camera
         )
 
     def _end_episode(self) -> None:

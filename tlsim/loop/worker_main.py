@@ -22,7 +22,9 @@ from typing import Any, Optional
 from tlsim.loop.frames import FrameRing
 from tlsim.loop.workers import RecognizerRecipe, describe_error, frame_from
 from tlsim.render.backend import PybulletScene
+from tlsim.render.camera import Camera
 from tlsim.render.renderer import Renderer
+from tlsim.render.world import WorldLayout
 
 
 def _attach(desc: tuple) -> FrameRing:
@@ -49,7 +51,11 @@ def render_main(conn: Connection, tell: Optional[Connection]) -> None:
                 elif op == "open":
                     renderer = _close(renderer)
                     kw = msg[1]
-                    world = PybulletScene.reused(world, kw.pop("renderer", "auto"))
+                    want = kw.pop("renderer", "auto")
+                    if world is not None and want not in ("auto", world.renderer_name):
+                        world = _close(world)
+                    if world is None:
+                        world = PybulletScene(WorldLayout(), Camera(), want)
                     renderer = Renderer(kw.pop("hdmap"), kw.pop("conditions"), kw.pop("occluders"), world=world, **kw)
                     conn.send(("ok", renderer.renderer_name))
                 elif op == "close":

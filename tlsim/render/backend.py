@@ -127,8 +127,6 @@ class PybulletScene:
         self._shapes: dict[tuple, int] = {}
         self._warm = False
         self._projections: dict = {}
-        #: the renderer whose episode this world shows now (see :meth:`rebuild`)
-        self.holder = None
 
     def _load_egl(self) -> int:
         p = _pb()
@@ -202,18 +200,6 @@ class PybulletScene:
         self._shapes.clear()
         with _quiet_stdout():
             self._build_static(layout)
-
-    @classmethod
-    def reused(cls, world: Optional["PybulletScene"], renderer: RendererName = "auto") -> "PybulletScene":
-        """``world`` for the next episode if it draws with ``renderer``, else a new empty world (``world`` closed).
-
-        Renderers given the result rebuild it for their layout (``Renderer(world=...)``).
-        """
-        if world is not None and world.client >= 0 and renderer in ("auto", world.renderer_name):
-            return world
-        if world is not None:
-            world.close()
-        return cls(WorldLayout(), Camera(), renderer)
 
     # ------------------------------------------------------------------ vehicles
     def _vehicle_shape(self, kind: str, length: float, width: float, height: float, paint: int) -> int:

@@ -13,7 +13,7 @@ import zlib
 from typing import Iterable, Optional, Sequence
 
 from tlsim.hdmap.map import HDMap
-from tlsim.render.backend import PybulletScene, RendererName
+from tlsim.render.backend import RendererName
 from tlsim.render.camera import Pose
 from tlsim.render.isp import IspParams
 from tlsim.render.renderer import Frame, Renderer
@@ -27,7 +27,7 @@ def sensor_salt(camera_name: str) -> int:
 
 
 class RigRenderer:
-    """Renders the cameras of ``rig`` (arguments as :class:`~tlsim.render.renderer.Renderer`'s; ``world`` is the first camera's)."""
+    """Renders the cameras of ``rig`` (arguments as :class:`~tlsim.render.renderer.Renderer`'s)."""
 
     def __init__(
         self,
@@ -39,19 +39,11 @@ class RigRenderer:
         seed: int = 0,
         renderer: RendererName = "auto",
         isp_params: Optional[IspParams] = None,
-        world: Optional[PybulletScene] = None,
     ) -> None:
         self.rig = rig
         first, *rest = rig.cameras
         owner = Renderer(
-            hdmap,
-            conditions,
-            occluders,
-            seed=seed,
-            camera=first.camera,
-            renderer=renderer,
-            isp_params=isp_params,
-            world=world,
+            hdmap, conditions, occluders, seed=seed, camera=first.camera, renderer=renderer, isp_params=isp_params
         )
         self.renderers = {first.name: owner}
         try:

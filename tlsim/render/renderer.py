@@ -23,7 +23,6 @@ from typing import Iterable, Optional, Sequence
 import cv2
 import numpy as np
 
-from tlsim.errors import TlsimError
 from tlsim.hdmap.map import HDMap
 from tlsim.hdmap.model import SignalHead
 from tlsim.render import groundtruth as gt
@@ -107,7 +106,6 @@ class Renderer:
             else:
                 world.rebuild(self.layout, self.camera)
                 self.backend = world
-            self.backend.holder = self
             self.rng = np.random.default_rng(seed + 7919)
             self.led_phase = {h.id: float(self.rng.random()) for h in hdmap.heads}
             # Real PWM drivers are not locked to the camera: each head runs a little off nominal.
@@ -120,7 +118,6 @@ class Renderer:
             self.layout, self.backend = share.layout, share.backend
             self.led_phase, self.led_hz = share.led_phase, share.led_hz
             self.rng = np.random.default_rng([seed + 7919, sensor_salt])
-        self._holder = share if share is not None else self
         base = isp_params or IspParams()
         self.isp = Isp(replace(base, jpeg_quality=self.conditions.jpeg_quality))
         self._exposure: Optional[ExposureSample] = None
@@ -141,8 +138,6 @@ class Renderer:
     def close(self) -> None:
         if self._closes_backend:
             self.backend.close()
-        if self.backend.holder is self:
-            self.backend.holder = None
         if self._noise_worker is not None:
             self._noise_worker.shutdown(wait=True)
             self._noise_worker = None
@@ -179,11 +174,6 @@ class Renderer:
             ego_speed_mps: ego speed [m/s] (motion blur).
             relevant_heads: ids of the heads that govern the ego's lane (from the HD map).
         """
-        if self.backend.holder is not self._holder:
-            raise TlsimError(
-                "this episode's pybullet world was rebuilt for another episode",
-                "close an episode before starting the next on the same Resources, or give each its own",
-            )
         exp = self._advance_exposure(t_s)
         normal = self._noise_ahead()
         cap = self.backend.capture(pose, self.camera)
