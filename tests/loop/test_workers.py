@@ -9,6 +9,7 @@ import sys
 import textwrap
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -228,3 +229,21 @@ def test_ctrl_c_stops_the_workers(tmp_path):
         time.sleep(0.2)
     assert not any(_alive(p) for p in pids)
     assert _leaked(proc.pid) == []
+
+
+def test_the_render_workers_next_episode_is_a_fresh_worlds():
+    """The render worker rebuilds one pybullet world per episode: an episode after another
+    seed's gives the report and ViTLR's detections (which read the pixels) of one in a new worker."""
+    first, second = replace(_spec("vitlr3", "on", 2.0), seed=3), replace(_spec("vitlr3", "on", 2.0), seed=4)
+    with Resources() as res:
+        build(first, resources=res).run()
+        loop = build(second, resources=res)
+        reused = loop.run()
+        reused_report = _comparable(second, reused, loop)
+    loop = build(second)
+    fresh = loop.run()
+    assert reused_report == _comparable(second, fresh, loop)
+    assert [[(d.box, d.state, d.score) for d in r.detections] for r in reused.records] == [
+        [(d.box, d.state, d.score) for d in r.detections] for r in fresh.records
+    ]
+    assert any(r.detections for r in fresh.records)
