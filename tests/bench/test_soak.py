@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from tlsim.bench.soak import bench_soak, slope
+from tlsim.bench.soak import bench_soak, by_role, slope
 
 
 def test_slope_is_the_least_squares_gradient():
@@ -25,3 +25,21 @@ def test_a_short_soak_samples_every_episode_and_leaves_nothing_behind():
     assert result["rss_slope_mib_per_episode"] is not None
     assert result["fd_growth"] == 0 and result["shm_left_after_close"] == 0
     assert result["children_left_after_close"] == 0
+
+
+def test_worker_figures_follow_a_role_across_replaced_processes():
+    trace = [
+        {"children_rss_mib": {"render-10": 400.0, "recognize-11": 600.0}},
+        {"children_rss_mib": {"render-10": 410.0, "recognize-11": 600.0}},
+        {"children_rss_mib": {"render-20": 401.0, "recognize-21": 598.0, "sumo-30": 50.0}},
+    ]
+    out = by_role(trace)
+    assert out["render"] == {
+        "first_mib": 400.0,
+        "peak_mib": 410.0,
+        "last_mib": 401.0,
+        "peak_growth_pct": 2.5,
+        "replaced": 1,
+    }
+    assert out["recognize"]["peak_growth_pct"] == 0.0 and out["recognize"]["replaced"] == 1
+    assert set(out) == {"render", "recognize"}

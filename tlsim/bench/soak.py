@@ -85,6 +85,29 @@ def slope(values: list[float]) -> Optional[float]:
     return round(float(np.polyfit(np.arange(len(values), dtype=float), np.asarray(values, float), 1)[0]), 3)
 
 
+def by_role(trace: list[dict]) -> dict:
+    """Per worker role: RSS after the first episode, its peak and its last value [MiB], and the peak's growth [%].
+
+    The figures follow the role across processes: a :class:`~tlsim.loop.build.Resources` replaces
+    its worker pool every ``POOL_EPISODES`` episodes, and ``replaced`` counts the processes after the first.
+    """
+    out: dict = {}
+    for t in trace:
+        for name, mib in t["children_rss_mib"].items():
+            role, _, pid = name.rpartition("-")
+            if role not in ("render", "recognize"):
+                continue
+            r = out.setdefault(role, {"first_mib": mib, "peak_mib": mib, "pids": []})
+            r["peak_mib"] = max(r["peak_mib"], mib)
+            r["last_mib"] = mib
+            if pid not in r["pids"]:
+                r["pids"].append(pid)
+    for r in out.values():
+        r["peak_growth_pct"] = round(100.0 * (r["peak_mib"] - r["first_mib"]) / r["first_mib"], 2)
+        r["replaced"] = len(r.pop("pids")) - 1
+    return out
+
+
 def _children(me) -> list:
     """Live child processes, less multiprocessing's resource tracker (one per process, by design)."""
     out = []
@@ -150,6 +173,7 @@ def bench_soak(
         "rss_slope_second_half_mib_per_episode": slope([t["rss_mib"] for t in half]),
         "tree_rss_slope_mib_per_episode": slope([t["tree_rss_mib"] for t in settled]),
         "tree_rss_slope_second_half_mib_per_episode": slope([t["tree_rss_mib"] for t in half]),
+        "workers": by_role(trace),
         "per_episode": trace,
         "fd_growth": end["open_fds"] - warm["open_fds"],
         "shm_growth": (end["shm_segments"] or 0) - (warm["shm_segments"] or 0),

@@ -44,9 +44,10 @@ class ExternalAgent:
 #: Worker pools (each a render and a recognition process) a :class:`Resources` keeps alive.
 MAX_POOLS = 2
 #: Episodes a worker pool serves before it is replaced by a fresh one: pybullet's EGL plugin
-#: keeps about 0.3 MiB of every scene built in a process (docs/experiments.md, 15.3), which
-#: this bounds for env users running thousands of episodes, at a few seconds' restart.
-POOL_EPISODES = 100
+#: keeps 0.3-0.5 MiB of every world built in a process (docs/experiments.md, 15.3 and 15.5), so
+#: the render worker would grow without bound; 40 holds it within about 4 % of its size after
+#: the first episode, at about 5 s of restart per 40 episodes (about 25 min of camera-mode env).
+POOL_EPISODES = 40
 
 
 class Resources:
