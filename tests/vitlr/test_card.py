@@ -76,3 +76,29 @@ def test_card_names_the_extra_training_data():
         "`python -m tlsim.render.dataset --out data/stld_near --mix near-rare`"
     ) in text
     assert "`--extra-data data/gone`, train split only): (its card.md is missing)" in text
+
+
+def test_a_camera_models_card_names_its_dataset_and_cameras():
+    from tlsim.vitlr.card import card_markdown
+
+    config = {
+        "model": {"size": "nano", "frames": 3, "input_w": 704, "input_h": 416, "state_set": "4"},
+        "train": {"threads": 2},
+        "command": "python -m tlsim.vitlr.train --data data/stld_tele",
+    }
+    metrics = {
+        "map50": 0.8,
+        "precision": 0.8,
+        "recall": 0.7,
+        "f1": 0.75,
+        "score_threshold": 0.4,
+        "n_images": 10,
+        "n_gt": 20,
+        "subset": {"clips": ["c00002"], "dataset_seed": 0, "frames_per_clip": 30, "map50": 0.8, "f1": 0.8},
+    }
+    wide = card_markdown("vitlr3", config, metrics, "", [], "note")
+    assert "--data data/stld --split test" in wide and "--cameras" not in wide
+    metrics["subset"]["cameras"] = "tele"
+    tele = card_markdown("vitlr3_tele", config, metrics, "", [], "note", data="data/stld_tele")
+    assert "--model models/vitlr3_tele --data data/stld_tele --split test" in tele
+    assert "`python -m tlsim.render.dataset --seed 0 --cameras tele`" in tele

@@ -52,9 +52,12 @@ def reproduce_subset(model_dir: str | os.PathLike, workdir: str | os.PathLike) -
     """Regenerate the card's subset clips into ``workdir`` and evaluate -> (card figures, new figures)."""
     metrics = json.loads((Path(model_dir) / METRICS_FILE).read_text(encoding="utf-8"))
     sub = metrics["subset"]
+    cameras = sub.get("cameras", "wide")
+    # a camera's clips have the wide clips' ids: a folder of their own
+    root = Path(workdir) if cameras == "wide" else Path(workdir) / cameras
     for cid in sub["clips"]:
-        render_one(str(workdir), int(sub["dataset_seed"]), int(cid[1:]), int(sub["frames_per_clip"]))
-    return sub, evaluate_clips(model_dir, workdir, sub["clips"])
+        render_one(str(root), int(sub["dataset_seed"]), int(cid[1:]), int(sub["frames_per_clip"]), cameras=cameras)
+    return sub, evaluate_clips(model_dir, root, sub["clips"])
 
 
 def _pct(v) -> str:
@@ -76,6 +79,7 @@ def card_markdown(
     note: str,
     history: list[str] = (),
     extra_cards: dict[str, str] | None = None,
+    data: str = "data/stld",
 ) -> str:
     """The model card. ``extra_cards`` maps each ``--extra-data`` folder of the training run to
     its dataset card text, so the card names how that data was made too."""
@@ -93,7 +97,7 @@ def card_markdown(
     ]
     lines += _training_lines(config, history, log_rows)
     lines += _data_lines(dataset_card, extra_cards or {})
-    lines += _evaluation_lines(name, metrics)
+    lines += _evaluation_lines(name, metrics, data)
     lines += _subset_lines(metrics["subset"])
     return "\n".join(lines)
 
@@ -135,14 +139,13 @@ def _data_lines(dataset_card: str, extra_cards: dict[str, str]) -> list[str]:
     return lines
 
 
-def _evaluation_lines(name: str, metrics: dict) -> list[str]:
+def _evaluation_lines(name: str, metrics: dict, data: str = "data/stld") -> list[str]:
     """The card's evaluation section (percent): overall, per subset, per state, errors, speed."""
     lines = [
         EVAL_HEADER,
         "",
         "```",
-        f"python -m tlsim.vitlr.evaluate --model models/{name} --data data/stld --split test "
-        f"--json out/eval/{name}.json",
+        f"python -m tlsim.vitlr.evaluate --model models/{name} --data {data} --split test --json out/eval/{name}.json",
         "```",
         "",
         f"{metrics['n_images']} frames, {metrics['n_gt']} labelled lights (visibility >= 0.2, >= 2 px, state in view).",
@@ -185,7 +188,9 @@ def _subset_lines(sub: dict) -> list[str]:
         "",
         "## Reproducible subset",
         "",
-        f"Clips {', '.join(sub['clips'])} of `python -m tlsim.render.dataset --seed {sub['dataset_seed']}` "
+        f"Clips {', '.join(sub['clips'])} of `python -m tlsim.render.dataset --seed {sub['dataset_seed']}"
+        + ("" if sub.get("cameras", "wide") == "wide" else f" --cameras {sub['cameras']}")
+        + "` "
         f"({sub['frames_per_clip']} frames each) regenerate from the seed alone (labels exactly; llvmpipe's "
         "rasterisation may change a few pixels by a few levels); on them this model scores mAP@0.5 "
         f"{_pct(sub['map50'])} %, F1 {_pct(sub['f1'])} %. tests/vitlr/test_committed_models.py regenerates "
@@ -238,6 +243,12 @@ def main(argv: list[str] | None = None) -> int:
             (Path(args.data) / "card.md").read_text(encoding="utf-8") if (Path(args.data) / "card.md").is_file() else ""
         )
         seed = int(data_card.split("--seed ")[1].split("`")[0].split()[0]) if "--seed " in data_card else 0
+        identity = Path(args.data) / "dataset.json"
+        cams = (
+            json.loads(identity.read_text(encoding="utf-8")).get("cameras", ["wide"])
+            if identity.is_file()
+            else ["wide"]
+        )
         sub = evaluate_clips(model_dir, args.data, ids)
         metrics["subset"] = {
             "clips": ids,
@@ -248,6 +259,8 @@ def main(argv: list[str] | None = None) -> int:
             "precision": sub["precision"],
             "recall": sub["recall"],
         }
+        if cams != ["wide"]:  # the subset regenerates with these cameras (the first one's stream)
+            metrics["subset"]["cameras"] = ",".join(cams)
         rows = []
         if args.train_log and Path(args.train_log).is_file():
             with open(args.train_log, newline="") as fh:
@@ -261,11 +274,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.keep_text:
             text = refreshed_card(
                 (model_dir / CARD_FILE).read_text(encoding="utf-8"),
-                card_markdown(name, config, metrics, data_card, rows, "", args.history, extra),
+                card_markdown(name, config, metrics, data_card, rows, "", args.history, extra, args.data),
                 args.note,
             )
         else:
-            text = card_markdown(name, config, metrics, data_card, rows, args.note, args.history, extra)
+            text = card_markdown(name, config, metrics, data_card, rows, args.note, args.history, extra, args.data)
         # metrics.json is written only once the card is known to be writable as well
         atomic_write_text(model_dir / METRICS_FILE, json.dumps(metrics, indent=1) + "\n")
         atomic_write_text(model_dir / CARD_FILE, text)
