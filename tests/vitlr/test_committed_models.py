@@ -1,8 +1,8 @@
 """The committed ViTLR models are honest: they load, and their card's figures reproduce.
 
-Each ``models/vitlr<n>/metrics.json`` names a few test clips of the dataset seed; this test
-renders them again from the seed alone (no dataset needed) and re-evaluates the model. The
-figures must match the card within 2 points.
+Each ``models/vitlr<n>[_camera]/metrics.json`` names a few test clips of the dataset seed (and
+the cameras they were rendered with); this test renders them again from the seed alone (no
+dataset needed) and re-evaluates the model. The figures must match the card within 2 points.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from tlsim.vitlr.card import reproduce_subset
 from tlsim.vitlr.model import load_model_dir
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
-NAMES = ("vitlr1", "vitlr3", "vitlr5")
+NAMES = ("vitlr1", "vitlr3", "vitlr5", "vitlr3_tele")
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def regenerated(tmp_path_factory):
 def test_committed_model_reproduces_its_card(name, regenerated):
     folder = MODELS / name
     model, meta = load_model_dir(folder)
-    assert model.cfg.frames == int(name[5:])
+    assert model.cfg.frames == int(name[5])
     assert (folder / "weights.pt").stat().st_size < 20 * 2**20
     card = (folder / "card.md").read_text(encoding="utf-8")
     assert "python -m tlsim.vitlr.train" in card
