@@ -5,15 +5,19 @@ camera near the line."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tlsim.loop import EgoOverride, EpisodeSpec, Outputs, build
-from tlsim.loop.rig_sensing import RigRecognizer
+from tlsim.loop.rig_sensing import RigRecognizer, stream_models
 from tlsim.recognition.pipeline import NpuPipeline, PipelineConfig
+from tlsim.recognition.vitlr import VitlrRecognizer
 from tlsim.render.rig import default_rig
-from tlsim.selector.camera_select import NpuBudgetError
+from tlsim.selector.camera_select import NpuBudgetError, check_npu_budget
+
+MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 @dataclass
@@ -117,6 +121,17 @@ def test_a_rig_episode_reads_tele_far_out_and_wide_near_the_line_and_repeats():
     again_loop, again = _rig_episode()
     assert again.summary == result.summary and again.selector == result.selector
     assert again_loop.sensing.rig_report() == rig
+
+
+def test_the_release_reads_the_telephoto_with_its_own_model_and_both_streams_fit_the_npu():
+    # models/vitlr3/cameras.json hands the telephoto to models/vitlr3_tele, whose INT8 build
+    # (28.9 FPS est.) leaves room for the wide stream's 32.2: two 15 Hz streams need 30.
+    base = VitlrRecognizer(MODELS / "vitlr3", "int8")
+    streams = RigRecognizer(base, default_rig()).streams
+    assert stream_models(streams) == {"wide": "vitlr3", "tele": "vitlr3_tele"}
+    wide_s, tele_s = (streams[c].npu_latency_s("rv1126") for c in ("wide", "tele"))
+    assert 1.0 / tele_s >= 25.0  # the rate of the stream the selector uses, in camera mode select
+    assert check_npu_budget((wide_s + tele_s) / 2, 2, 15.0, "rv1126", "vitlr3") >= 30.0
 
 
 def test_camera_mode_both_keeps_one_reading_per_frame_and_checks_the_npu_budget():
