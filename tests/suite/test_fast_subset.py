@@ -46,22 +46,22 @@ def test_results_reports_and_artifacts(fast_run):
 def test_pipelined_and_sequential_loops_give_the_same_results(fast_run, tmp_path):
     """The fast subset ran pipelined (render and ViTLR in worker processes); sequentially it is identical.
 
-    Two of its cases, ViTLR on int8 and ground-truth boxes through a yellow decision, rerun
-    sequentially: tests/loop/test_workers.py compares the two loops case by case already, and
-    the whole subset again would double this module's minutes.
+    Its ViTLR-on-int8 case reruns sequentially through the suite: tests/loop/test_workers.py
+    compares the two loops for ground-truth boxes and ViTLR already, and the whole subset again
+    would double this module's minutes.
     """
     _out, outcome = fast_run
     sequential = run_suite(
         SuiteOptions(
-            filter="fast and (backend:int8 or name:cross4_yellow_inside_dilemma)",
-            workers=2,
+            filter="fast and backend:int8",
+            workers=1,
             out=str(tmp_path / "sequential"),
             pipeline="off",
             video_on_failure=False,
             quiet=True,
         )
     )
-    assert len(sequential.results) == 2
+    assert len(sequential.results) == 1
     pipelined = {r["name"]: r for r in outcome.results}
     for r in sequential.results:
         # Artifacts aside: the pipelined run also recorded videos of failures.

@@ -110,11 +110,10 @@ def test_on_ray_a_killed_worker_is_retried_once_and_recorded_and_a_hang_times_ou
     # Retried without --retries: the first attempt's loss is kept, and the pass is flaky.
     assert r[KILL]["status"] == "flaky" and r[KILL]["attempts"][0]["cause"]["kind"] == "lost"
     assert "WorkerCrashedError" in r[KILL]["attempts"][0]["cause"]["detail"]
+    # Resumed, nothing runs again (a missing result reruns alone: the local test shows it, as
+    # resume happens before any backend starts).
     again = _run(cases, out, backend="ray")
     assert again.ran == 0 and again.resumed == 3
-    (out / "results" / f"{QUICK}.json").unlink()  # as if the run had stopped before it finished
-    missing = _run(cases, out, backend="ray")
-    assert missing.ran == 1 and _by_name(missing)[QUICK]["status"] == "pass"
 
 
 @needs_ray
