@@ -108,3 +108,24 @@ def test_a_hung_trial_is_an_error_and_the_search_goes_on(tmp_path):
     assert [t["number"] for t in got] == [0, 1] and all(t["status"] == "error" for t in got)
     assert got[0]["cause"]["kind"] == "timeout" and "values" in got[0] and got[0]["violation"] is False
     assert "sleeping forever" in " ".join(got[0]["cause"]["log_tail"])
+
+
+def test_a_study_folder_resumes_from_another_checkout_but_refuses_another_search(tmp_path):
+    """The folder's identity is the case and space by content, not by path: a study copied to a
+    new machine or checkout resumes there; a changed case is refused with the named fix."""
+    from tlsim.errors import ConfigError
+    from tlsim.search.runner import SearchOptions, _claim, search_identity
+
+    here, there = tmp_path / "a", tmp_path / "b"
+    for d in (here, there):
+        d.mkdir()
+        (d / CASE.name).write_text(CASE.read_text())
+    out = tmp_path / "out"
+    _claim(out, search_identity(SearchOptions(case=str(here / CASE.name), space=str(SPACE), trials=1)))
+    _claim(out, search_identity(SearchOptions(case=str(there / CASE.name), space=str(SPACE), trials=1)))
+    (there / CASE.name).write_text(CASE.read_text().replace("seed: 0", "seed: 7"))
+    assert "seed: 7" in (there / CASE.name).read_text()
+    with pytest.raises(ConfigError, match="holds another search"):
+        _claim(out, search_identity(SearchOptions(case=str(there / CASE.name), space=str(SPACE), trials=1)))
+    with pytest.raises(ConfigError, match="holds another search"):
+        _claim(out, search_identity(SearchOptions(case=str(here / CASE.name), space=str(SPACE), trials=1, seed=1)))

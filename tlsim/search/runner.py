@@ -77,6 +77,19 @@ def _check(opts: SearchOptions) -> None:
         raise TlsimError(f"--sampler {opts.sampler!r} is unknown", f"use one of: {', '.join(study.SAMPLERS)}")
 
 
+def search_identity(opts: SearchOptions) -> dict:
+    """What makes two searches the same one: the case and the space by content (so that a study
+    copied to another checkout or machine resumes), the sampler and the seed."""
+    case = Path(opts.case)
+    return {
+        "case_file": case.name,
+        "case": load_yaml(case),
+        "space": load_yaml(Path(opts.space)),
+        "sampler": opts.sampler,
+        "seed": opts.seed,
+    }
+
+
 def _claim(out: Path, identity: dict) -> None:
     """Write (or check) ``out/search.json``: one folder holds one search, which it resumes."""
     path = out / "search.json"
@@ -84,7 +97,8 @@ def _claim(out: Path, identity: dict) -> None:
         old = json.loads(path.read_text())
         if {k: old.get(k) for k in identity} != identity:
             raise ConfigError(
-                f"{out} holds another search ({old.get('case')}, sampler {old.get('sampler')}, seed {old.get('seed')})",
+                f"{out} holds another search ({old.get('case_file', old.get('case'))}, sampler {old.get('sampler')},"
+                f" seed {old.get('seed')})",
                 "pass another --out, or remove the folder to start afresh",
             )
         return
@@ -99,9 +113,7 @@ def run_search(opts: SearchOptions) -> SearchOutcome:
     space = load_space(opts.space)
     case = load_case(opts.case)
     out = Path(opts.out)
-    identity = {"case": str(Path(opts.case).resolve()), "space": load_yaml(Path(opts.space)), "sampler": opts.sampler}
-    identity["seed"] = opts.seed
-    _claim(out, identity)
+    _claim(out, search_identity(opts))
     say = (lambda *a: None) if opts.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     name = f"{case.name}-{opts.sampler}-{opts.seed}"
     the_study, storage = study.open_study(out, name, opts.sampler, opts.seed)
