@@ -277,3 +277,32 @@ def test_heads_seen_side_on_do_not_crowd_the_ego_head(tjunction_map):
     dets = [_det(proj[near.id].uv, S.RED, 2.0), _det(proj[near_arrow.id].uv, S.GREEN, 2.0)]
     out = sel.select(dets, through, pose, 0.0, other_heads=others)
     assert out.raw_state == S.RED and out.chosen is dets[0]
+
+
+def _housing(proj, state):
+    """A detection box as tall as the projected housing, centred on the cross."""
+    half = 0.5 * proj.height_px
+    return Detection(
+        (proj.uv[0] - 0.4 * half, proj.uv[1] - half, proj.uv[0] + 0.4 * half, proj.uv[1] + half), state, 0.95
+    )
+
+
+@pytest.mark.parametrize("distance_m", [12.0, 30.0])
+def test_a_pose_error_beyond_the_circles_is_registered_on_the_pole(tjunction_map, distance_m):
+    # Search trial 6 on the T-junction (tests/regression/found/): a 1 m lateral offset with a
+    # 0.75 deg yaw, which the selector does not model, put the through head's cross on the red
+    # arrow beside it and the through head's detection outside the circle; the ego stopped at a
+    # green. Both heads of the pole are detected, so the pole's pattern shows the shift.
+    cam = Camera()
+    through, arrow, pose = _tjunction_east_approach(tjunction_map, distance_m)
+    sel = EgoLaneSelector(cam, [0.2, 0.1, 0.002, 0.002])
+    truth = {p.head_id: p for p in sel.project(through + arrow, pose)}
+    dets = [_housing(truth[h.id], S.GREEN) for h in through if h.id in truth]
+    dets += [_housing(truth[h.id], S.RED) for h in arrow if h.id in truth]
+    est = Pose(pose.x_m, pose.y_m + 1.0, 0.0, pose.yaw_rad - 0.013)
+    seen = {p.head_id: p for p in sel.project(through + arrow, est)}
+    near = min(through, key=lambda h: truth[h.id].depth_m)
+    shift = math.dist(seen[near.id].uv, truth[near.id].uv)
+    assert shift > seen[near.id].radius_px, "the error stays inside the circle: this tests nothing"
+    out = sel.select(dets, through, est, 0.0, other_heads=through + arrow)
+    assert out.raw_state == S.GREEN

@@ -44,6 +44,7 @@ from tlsim.hdmap.model import SignalHead
 from tlsim.recognition.base import Detection
 from tlsim.render.camera import Camera, CameraIntrinsics, Pose
 from tlsim.selector.arbiter import ArbiterConfig, TemporalArbiter
+from tlsim.selector.registration import pole_shifts
 from tlsim.signals import SignalState
 
 
@@ -71,12 +72,17 @@ class SelectorConfig:
 
 @dataclass(frozen=True)
 class Projection:
-    """A governing head projected with the estimated pose: cross ``uv`` [px] and circle ``radius_px``."""
+    """A head projected with the estimated pose: cross ``uv`` [px], circle ``radius_px``, depth
+    [m], ``pole``, the foot of the pole or mast arm that carries it (heads on one pole move
+    together under a pose error: :mod:`tlsim.selector.registration`), and the housing's
+    projected height ``height_px``."""
 
     head_id: str
     uv: tuple[float, float]
     radius_px: float
     depth_m: float
+    pole: Optional[tuple[float, float]] = None
+    height_px: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -186,7 +192,8 @@ class EgoLaneSelector:
             h_px = f * head.height_m / z
             r = self.config.k_sigma * math.sqrt(su2 + sv2) + 0.5 * h_px + self.config.min_radius_px
             r = float(np.clip(r, self.config.min_radius_px, self.config.max_radius_px))
-            out.append(Projection(head.id, (float(p_uv[0]), float(p_uv[1])), r, float(z)))
+            pole = (round(head.mount[0], 1), round(head.mount[1], 1))
+            out.append(Projection(head.id, (float(p_uv[0]), float(p_uv[1])), r, float(z), pole, float(h_px)))
         return out
 
     def select(
@@ -268,7 +275,9 @@ class EgoLaneSelector:
         (where a detection could as well be theirs; near the line the circle is wide but the
         heads are far apart in the image).
 
-        Detections are assigned jointly to every projected head, governing or not, one detection
+        First each pole's crosses are registered to the detections (:func:`pole_shifts`), which
+        undoes a pose error the circles do not cover when a pole shows two heads or more. Then
+        detections are assigned jointly to every projected head, governing or not, one detection
         per head, minimising the sum of squared distances relative to each circle's radius, and
         only inside a circle. Localization error shifts all crosses of one pole together, so on a
         pole of side-by-side heads (the through head and its arrow, 0.5 m apart) the least-squares
@@ -286,6 +295,9 @@ class EgoLaneSelector:
         centers = np.array([d.center for d in detections], dtype=float)
         uv = np.array([p.uv for p in heads], dtype=float)
         radius = np.array([p.radius_px for p in heads], dtype=float)
+        heights = np.array([d.box[3] - d.box[1] for d in detections], dtype=float)
+        sizes = np.array([p.height_px for p in heads], dtype=float)
+        uv = uv + pole_shifts(centers, heights, uv, radius, sizes, [p.pole for p in heads])
         dist = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1])
         inside = dist <= radius[None, :]
         if not inside[:, : len(governing)].any():
