@@ -284,8 +284,11 @@ class EgoLaneSelector:
         assignment keeps their left-right order: the arrow's detection goes to the arrow's cross
         even when the shift is larger than the heads' spacing. When a governing head's cross has
         other crosses within half its radius and fewer detections in its circle than such heads,
-        which detection belongs to which head is a guess, and the head is not used that frame.
-        Of the governing heads left, the detection nearest its cross (relative to the radius) wins.
+        which detection belongs to which head is a guess, and the head is not used that frame,
+        unless the registration paired that detection with it (its pole's pattern decided).
+        Of the governing heads left, a detection the registration paired wins over one it did not
+        (a pose error too large for the circles can put an unregistered cross on the wrong head),
+        then the detection nearest its mapped cross (before registration, relative to the radius).
         """
         if not detections or not governing:
             return None, 0
@@ -297,7 +300,11 @@ class EgoLaneSelector:
         radius = np.array([p.radius_px for p in heads], dtype=float)
         heights = np.array([d.box[3] - d.box[1] for d in detections], dtype=float)
         sizes = np.array([p.height_px for p in heads], dtype=float)
-        uv = uv + pole_shifts(centers, heights, uv, radius, sizes, [p.pole for p in heads])
+        shifts, paired = pole_shifts(centers, heights, uv, radius, sizes, [p.pole for p in heads])
+        # The ranking of the governing heads keeps the mapped crosses: a registered cross sits on
+        # its detection, so its distance no longer says which head is the better read.
+        mapped = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1]) / radius[None, :]
+        uv = uv + shifts
         dist = np.hypot(centers[:, None, 0] - uv[None, :, 0], centers[:, None, 1] - uv[None, :, 1])
         inside = dist <= radius[None, :]
         if not inside[:, : len(governing)].any():
@@ -305,15 +312,16 @@ class EgoLaneSelector:
         rel = dist / radius[None, :]
         outside_cost = 1e6  # larger than any sum of in-circle costs: such pairs are never preferred
         rows, cols = linear_sum_assignment(np.where(inside, rel**2, outside_cost))
-        chosen, best, crowding = None, math.inf, 0
+        chosen, best, crowding = None, (True, math.inf), 0
         for i, j in zip(rows, cols):
             if j >= len(governing) or not inside[i, j]:
                 continue
             spacing = np.hypot(uv[:, 0] - uv[j, 0], uv[:, 1] - uv[j, 1])
             crowd = spacing < 0.5 * radius[j]
-            if crowd.sum() > 1 and inside[:, j].sum() < crowd.sum():
+            if paired[j] != i and crowd.sum() > 1 and inside[:, j].sum() < crowd.sum():
                 continue
-            if rel[i, j] < best:
-                chosen, best = detections[i], float(rel[i, j])
+            rank = (paired[j] != i, mapped[i, j])
+            if rank < best:
+                chosen, best = detections[i], rank
                 crowding = int((spacing[len(governing) :] < 0.5 * radius[j]).sum())
         return chosen, crowding

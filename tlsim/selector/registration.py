@@ -40,8 +40,9 @@ def pole_shifts(
     sizes: np.ndarray,
     poles: Sequence,
     search_radii: float = SEARCH_RADII,
-) -> np.ndarray:
-    """The image shift [px] for each cross: its pole's registration, or ``(0, 0)``.
+) -> tuple[np.ndarray, np.ndarray]:
+    """The image shift [px] for each cross (its pole's registration, or ``(0, 0)``), and the
+    detection each registered cross was paired with.
 
     Args:
         centers: (D, 2) detection box centres [px].
@@ -53,11 +54,13 @@ def pole_shifts(
         search_radii: the largest shift, in circle radii of the cross it is taken from.
 
     Returns:
-        (H, 2) shifts to add to ``uv``.
+        ``(shifts, paired)``: (H, 2) shifts to add to ``uv``, and (H,) the index of the detection
+        the registration paired with each cross (``-1``: none).
     """
     shifts = np.zeros_like(uv, dtype=float)
+    paired = np.full(len(uv), -1, dtype=int)
     if len(centers) < 2:
-        return shifts
+        return shifts, paired
     groups: dict = {}
     for j, key in enumerate(poles):
         if key is not None:
@@ -66,10 +69,12 @@ def pole_shifts(
         if len(members) < 2:
             continue
         ok = _same_size(heights, sizes[members])
-        shift = _register(centers, ok, uv[members], radius[members], search_radii)
-        if shift is not None:
-            shifts[members] = shift
-    return shifts
+        found = _register(centers, ok, uv[members], radius[members], search_radii)
+        if found is not None:
+            shifts[members] = found[0]
+            for k, i in found[1]:
+                paired[members[k]] = i
+    return shifts, paired
 
 
 def _same_size(heights: np.ndarray, sizes: np.ndarray) -> np.ndarray:
@@ -79,13 +84,14 @@ def _same_size(heights: np.ndarray, sizes: np.ndarray) -> np.ndarray:
 
 
 def _register(centers: np.ndarray, ok: np.ndarray, uv: np.ndarray, radius: np.ndarray, search_radii: float):
-    """The shift that puts the most of these crosses (one pole) on detections, or ``None``."""
+    """The shift that puts the most of these crosses (one pole) on detections, and its
+    (cross, detection) pairs; ``None`` when no shift explains two heads."""
     gaps = np.hypot(*(uv[:, None, :] - uv[None, :, :]).transpose(2, 0, 1))
     spacing = float(gaps[~np.eye(len(uv), dtype=bool)].min())
     if spacing < MIN_SPACING_PX:
         return None
     tol = 0.5 * spacing
-    best_key, best_shift = None, None
+    best_key, best = None, None
     for j in range(len(uv)):
         for i, c in enumerate(centers):
             t = c - uv[j]
@@ -97,8 +103,8 @@ def _register(centers: np.ndarray, ok: np.ndarray, uv: np.ndarray, radius: np.nd
             refined = np.mean([centers[i] - uv[k] for k, i in pairs], axis=0)
             key = (-len(pairs), math.hypot(*refined) / float(radius[j]))
             if best_key is None or key < best_key:
-                best_key, best_shift = key, refined
-    return best_shift
+                best_key, best = key, (refined, pairs)
+    return best
 
 
 def _pairs(centers: np.ndarray, ok: np.ndarray, crosses: np.ndarray, tol: float) -> list[tuple[int, int]]:
