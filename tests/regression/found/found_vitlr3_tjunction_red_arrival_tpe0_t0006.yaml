@@ -2,8 +2,8 @@
 # A false stop (cause: the selector, under a pose error it does not model): a -0.92 m lateral offset with a
 # -0.9 deg yaw (5-9 sigma of its believed uncertainty) moved every cross 25-115 px left of its head, more than the
 # circle close to the line, so the through head's circle held only the red left arrow's detection: RED from 72.4 s
-# at a green, a stop 2.4 m before the line. Not reduced (the search had 8 of its 200 trials). At c83efcf: false_stops 1;
-# with pole registration (tlsim/selector/registration.py) the raw selection is never wrong on the recorded reads.
+# at a green, a stop 2.4 m before the line. Not reduced (the search had 8 of its 200 trials). At c83efcf: false_stops 1,
+# selector accuracy 0.58; with pole registration (tlsim/selector/registration.py, d5e144f): 0, accuracy 0.73.
 name: found_vitlr3_tjunction_red_arrival_tpe0_t0006
 description: 'Found by a search from vitlr3_tjunction_red_arrival: false_stop_margin_s
   -10.668.'
