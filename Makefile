@@ -2,7 +2,9 @@
 # missing and install the project with its dev extras, then rknn-toolkit2 with --no-deps
 # (its declared pins would pull old CUDA torch builds; the pins it really needs are in
 # pyproject.toml). The stamp file makes a second run install nothing. The Ray extra (the suite's
-# --backend ray) comes with the dev set-up.
+# --backend ray) comes with the dev set-up. --no-compile: compiling every installed file to
+# bytecode is most of an install from local wheels (torch: 55 s with it, 15 s without); Python
+# compiles the modules it imports, once.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -16,8 +18,8 @@ $(BIN)/python:
 
 $(STAMP): pyproject.toml Makefile | $(BIN)/python
 	$(BIN)/pip install --quiet --upgrade "pip>=24"
-	$(BIN)/pip install --quiet -e '.[dev,ray]'
-	$(BIN)/pip install --quiet --no-deps $(RKNN)
+	$(BIN)/pip install --quiet --no-compile -e '.[dev,ray]'
+	$(BIN)/pip install --quiet --no-compile --no-deps $(RKNN)
 	$(BIN)/python -c "import libsumo, pybullet, torch, rknn.api, gymnasium, highway_env, cv2, onnx, onnxruntime, ray, ray.rllib"
 	$(BIN)/ruff --version
 	touch $(STAMP)

@@ -46,14 +46,15 @@ def test_results_reports_and_artifacts(fast_run):
 def test_pipelined_and_sequential_loops_give_the_same_results(fast_run, tmp_path):
     """The fast subset ran pipelined (render and ViTLR in worker processes); sequentially it is identical.
 
-    Its ViTLR-on-int8 case reruns sequentially through the suite: tests/loop/test_workers.py
-    compares the two loops for ground-truth boxes and ViTLR already, and the whole subset again
-    would double this module's minutes.
+    Its shortest camera case (ground-truth boxes) reruns sequentially through the suite: this
+    checks the suite's ``pipeline`` option end to end; tests/loop/test_workers.py compares the two
+    loops' reports and detections for ground-truth boxes and ViTLR already, and the whole subset
+    again would double this module's minutes.
     """
     _out, outcome = fast_run
     sequential = run_suite(
         SuiteOptions(
-            filter="fast and backend:int8",
+            filter="fast and name:cross4_yellow_inside_dilemma",
             workers=1,
             out=str(tmp_path / "sequential"),
             pipeline="off",
