@@ -70,9 +70,15 @@ def test_committed_baseline_covers_every_case_and_holds_the_claims():
         assert all(v3 <= v1 for v3, v1 in zip(t["vitlr3"], t["vitlr1"])), (group, t)
 
 
+#: Open failures the released-stack search found (docs/experiments.md 14.9): 3-4 false-go frames
+#: at a yellow onset 85-105 m out. Their cases expect none and fail until the arbiter is fixed.
+KNOWN_FALSE_GOES = {f"found_vitlr3_int8_cross4_red_arrival_tpe0_t{n}" for n in ("0153", "0166", "0193")}
+
+
 def test_committed_baseline_claims_no_false_go_and_no_red_for_vitlr3_stop_line():
     """Every ViTLR-3 + stop_line case of the committed baseline, in every condition group, ran no
-    red and showed no false-go frame (issue 34: the unscripted seeds included)."""
+    red, and showed no false-go frame but in the known open failures (issue 34: the unscripted
+    seeds included)."""
     from tlsim.suite.baseline import load_baseline
     from tlsim.suite.case import GROUPS, load_cases
     from tlsim.suite.runner import DEFAULT_CASES
@@ -84,4 +90,7 @@ def test_committed_baseline_claims_no_false_go_and_no_red_for_vitlr3_stop_line()
     for s in v3:
         entry = base[s.name]
         assert entry["red_violations"] == 0, (s.name, entry)
-        assert entry["false_go_frames"] == 0, (s.name, entry)
+        if s.name in KNOWN_FALSE_GOES:
+            assert entry["status"] == "fail" and entry["false_go_frames"] > 0, (s.name, entry)
+        else:
+            assert entry["false_go_frames"] == 0, (s.name, entry)
