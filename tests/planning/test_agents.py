@@ -104,3 +104,37 @@ def test_time_to_reach():
     assert time_to_reach(30.0, 10.0, 2.0, 30.0) == pytest.approx((220.0**0.5 - 10.0) / 2.0)
     # 1 s to the 12 m/s limit covering 11 m, then 19 m at 12 m/s.
     assert time_to_reach(30.0, 10.0, 2.0, 12.0) == pytest.approx(1.0 + 19.0 / 12.0)
+
+
+def _stop_at_red(d0_m, v0_mps, dt_s=1 / 15):
+    """A point mass driven by stop_line at RED, stepped as the ego is (position first, no reversing):
+    -> (commanded-and-applied accelerations [m/s^2], final distance to the line [m])."""
+    a = load_agent("stop_line")
+    d, v, applied = d0_m, v0_mps, []
+    for _ in range(int(30 / dt_s)):
+        acc = max(-8.0, min(3.0, a.act(obs(S.RED, d, v))))
+        if v + acc * dt_s < 0.0:
+            acc = -v / dt_s
+        d, v = d - v * dt_s, max(0.0, v + acc * dt_s)
+        applied.append(acc)
+    return applied, d
+
+
+@pytest.mark.parametrize("d0, v0", [(30.0, 6.0), (30.0, 12.0), (40.0, 9.0), (55.0, 14.0), (70.0, 12.0)])
+def test_a_comfortable_stop_at_red_ends_without_a_hard_brake(d0, v0):
+    # The released-stack search saw -4.3 to -7.7 m/s^2 in the last step of most stops: at 15 Hz
+    # the kinematic floor reached the stopping point still crawling, and b_max ended it.
+    from tlsim.judge.schema import JudgeConfig
+
+    applied, d = _stop_at_red(d0, v0)
+    assert min(applied) > -JudgeConfig().hard_brake_mps2
+    assert 1.4 <= d <= 1.6  # the bumper stands at the 1.5 m margin, before the line
+
+
+def test_at_the_margin_a_slow_car_brakes_comfortably_and_stops_before_the_line():
+    # The search's trial 22 (cross4): 1.0 m/s with 0.1 m to the 1.5 m margin was -7.8 m/s^2.
+    a = load_agent("stop_line")
+    assert a.act(obs(S.RED, 1.6, 1.0)) == pytest.approx(-3.0)  # b_comf: stops 0.17 m on
+    assert a.act(obs(S.RED, 1.5, 0.4)) == pytest.approx(-3.0)
+    # too fast for b_comf to stop before the line: it brakes as hard as the stop needs
+    assert a.act(obs(S.RED, 4.0, 5.0)) < -4.0

@@ -4,7 +4,9 @@
 - RED / RED_YELLOW: a virtual standing obstacle so the bumper stops ``margin_m`` (1.5 m) before
   the line, with a kinematic floor: when the deceleration needed to stop there,
   ``v^2 / (2 (d - margin))``, exceeds 1 m/s^2 it is commanded (IDM alone brakes too gently at the
-  end). If even ``b_max`` cannot stop the car before the line, it goes (it is committed).
+  end). The margin is a target, the line the limit: where holding the target would need more
+  than ``b_comf`` and ``b_comf`` still stops the car before the line, it brakes at ``b_comf``. If
+  even ``b_max`` cannot stop the car before the line, it goes (it is committed).
 - YELLOW: the dilemma-zone decision at yellow onset, once per yellow: stop if
   ``d > v t_r + v^2 / (2 b)`` (it can stop comfortably before the line itself, ``d`` its
   distance), otherwise go. A car slower than a crawl (``CRAWL_MPS``) that has not crossed the line
@@ -34,6 +36,8 @@ from tlsim.signals import SignalState
 
 #: Slower than this [m/s] a car before the line can always stop (it needs under 0.1 m at b_comf).
 CRAWL_MPS = 1.0
+#: Travel [s] at the current speed the floor allows for before its braking acts (a step is 1/15 s).
+STEP_ALLOWANCE_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -98,11 +102,26 @@ class StopLinePlanner:
             stop = self._yellow_decision
         if stop and obs.stop_distance_m > -0.5:
             acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
-            room = max(d, 0.05)
-            need = v * v / (2.0 * room)
+            need = v * v / (2.0 * max(d, 0.05))
             if need > 1.0 or d < 0.3:
-                acc = min(acc, -need if d > 0.05 else -p.b_max_mps2)
+                acc = min(acc, -self._floor(v, d, obs.stop_distance_m))
         return acc
+
+    def _floor(self, v: float, d: float, line_m: float) -> float:
+        """The kinematic floor's braking [m/s^2] at ``v`` [m/s], ``d`` [m] before the stopping
+        point and ``line_m`` [m] before the line.
+
+        The margin is a target and the line the limit: where holding the target would brake
+        harder than ``b_comf`` and ``b_comf`` still stops the car before the line (with
+        ``STEP_ALLOWANCE_S`` of travel at ``v``), it brakes at ``b_comf``. At 15 Hz the floor
+        reaches the stopping point still crawling (each step moves the car before the new
+        deceleration acts), where holding the target meant one step of hard braking.
+        """
+        p = self.params
+        need = v * v / (2.0 * d) if d > 0.05 else p.b_max_mps2
+        if need > p.b_comf_mps2 and v * v / (2.0 * p.b_comf_mps2) + v * STEP_ALLOWANCE_S <= line_m:
+            return p.b_comf_mps2
+        return need
 
     def _stops_at_yellow(self, obs: Observation, can_still_stop: bool) -> bool:
         """The decision at a yellow's first observation: ``True`` to stop, ``False`` to go."""
