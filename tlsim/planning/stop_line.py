@@ -102,14 +102,15 @@ class StopLinePlanner:
             stop = self._yellow_decision
         if stop and obs.stop_distance_m > -0.5:
             acc = min(acc, self.idm.stop_at(v, obs.speed_limit_mps, max(obs.stop_distance_m, 0.0), p.margin_m))
-            need = v * v / (2.0 * max(d, 0.05))
-            if need > 1.0 or d < 0.3:
-                acc = min(acc, -self._floor(v, d, obs.stop_distance_m))
+            floor = self._floor(v, d, obs.stop_distance_m)
+            if floor is not None:
+                acc = min(acc, -floor)
         return acc
 
-    def _floor(self, v: float, d: float, line_m: float) -> float:
+    def _floor(self, v: float, d: float, line_m: float) -> Optional[float]:
         """The kinematic floor's braking [m/s^2] at ``v`` [m/s], ``d`` [m] before the stopping
-        point and ``line_m`` [m] before the line.
+        point and ``line_m`` [m] before the line; ``None`` where the floor does not act (the stop
+        needs under 1 m/s^2 and is more than 0.3 m away: the IDM's own approach is gentle enough).
 
         The margin is a target and the line the limit: where holding the target would brake
         harder than ``b_comf`` and ``b_comf`` still stops the car before the line (with
@@ -119,6 +120,8 @@ class StopLinePlanner:
         """
         p = self.params
         need = v * v / (2.0 * d) if d > 0.05 else p.b_max_mps2
+        if need <= 1.0 and d >= 0.3:
+            return None
         if need > p.b_comf_mps2 and v * v / (2.0 * p.b_comf_mps2) + v * STEP_ALLOWANCE_S <= line_m:
             return p.b_comf_mps2
         return need
