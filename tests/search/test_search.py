@@ -129,3 +129,23 @@ def test_a_study_folder_resumes_from_another_checkout_but_refuses_another_search
         _claim(out, search_identity(SearchOptions(case=str(there / CASE.name), space=str(SPACE), trials=1)))
     with pytest.raises(ConfigError, match="holds another search"):
         _claim(out, search_identity(SearchOptions(case=str(here / CASE.name), space=str(SPACE), trials=1, seed=1)))
+
+
+def test_a_reduction_keeps_every_violation_of_the_trial():
+    from tlsim.search.reduce import reduce_failure
+    from tlsim.search.runner import still_violates
+
+    trial = {"violations": ["amber_margin_m", "false_go_margin_s"]}
+    assert still_violates({"violations": ["amber_margin_m", "false_go_margin_s", "red_margin_m"]}, trial)
+    assert not still_violates({"violations": ["false_go_margin_s"]}, trial)
+
+    # The T-junction study's trial 100: without its lateral offset only the false go remained,
+    # so the offset stays; the departure speed is not needed.
+    def episode(values):
+        shown = ["false_go_margin_s"] + (["amber_margin_m"] if values["lat"] else [])
+        r = {"violations": shown, "margin": None}
+        return still_violates(r, trial), r
+
+    values, steps = reduce_failure({"lat": 0.77, "speed": 15.6}, {"lat": 0.0, "speed": 13.9}, episode)
+    assert values == {"lat": 0.77, "speed": 13.9}
+    assert [s["still_fails"] for s in steps] == [False, True]

@@ -153,6 +153,15 @@ def _violations(trial: dict) -> list[str]:
     return violated(trial.get("margins") or {})
 
 
+def still_violates(attempt: dict, trial: dict) -> bool:
+    """Whether a reduction's ``attempt`` still shows every violation the found ``trial`` showed.
+
+    Every one, not any one: a trial with an amber violation and a false go, reduced while either
+    remained, kept the false go alone (the T-junction study's trial 100, docs/experiments.md 14.10).
+    """
+    return set(_violations(trial)) <= set(_violations(attempt))
+
+
 def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: Path, say, timeout_s: float) -> None:
     """Reduce the worst ``reduce_max`` violating trials and write each as a case (and ``--add-to``)."""
     # The objective's violations first, worst first; then trials that violate another margin only.
@@ -174,7 +183,7 @@ def _reduce_all(opts: SearchOptions, space, case, outcome: SearchOutcome, out: P
                 got: list = []
                 pool.run([job], got.append)
                 r = as_trial(got[0], job)
-                return bool(set(_violations(r)) & set(_violations(t))), r
+                return still_violates(r, t), r
 
             values, steps = reduce.reduce_failure(t["values"], base, still_fails)
             name = f"found_{case.name}_{opts.sampler}{opts.seed}_t{t['number']:04d}"
