@@ -70,9 +70,13 @@ def test_committed_baseline_covers_every_case_and_holds_the_claims():
         assert all(v3 <= v1 for v3, v1 in zip(t["vitlr3"], t["vitlr1"])), (group, t)
 
 
-#: Open failures the released-stack search found (docs/experiments.md 14.9): 3-4 false-go frames
-#: at a yellow onset 85-105 m out. Their cases expect none and fail until the arbiter is fixed.
-KNOWN_FALSE_GOES = {f"found_vitlr3_int8_cross4_red_arrival_tpe0_t{n}" for n in ("0153", "0166", "0193")}
+#: Open failures the released-stack searches found: on cross4 3-4 false-go frames at a yellow onset
+#: 85-105 m out (docs/experiments.md 14.9); on the T-junction a yellow shown 0.5 s late 30 m out,
+#: beside the red left arrow, then an amber crossing (14.10; the third, t0179, crosses without a
+#: false-go frame in the suite). Their cases expect none and fail until the stack is fixed.
+KNOWN_FALSE_GOES = {f"found_vitlr3_int8_cross4_red_arrival_tpe0_t{n}" for n in ("0153", "0166", "0193")} | {
+    f"found_vitlr3_tjunction_red_arrival_tpe0_t{n}" for n in ("0100", "0101")
+}
 
 
 def test_committed_baseline_claims_no_false_go_and_no_red_for_vitlr3_stop_line():
