@@ -2,8 +2,8 @@
 
 Reduction (delta debugging, one parameter at a time): starting from the failing trial's values,
 each parameter in turn goes back to the case's nominal value; the change is kept when the
-episode still shows every violation the trial showed, and undone when it does not. What remains is the set of departures from
-the nominal case that the failure needs. The case written from it expects the safe outcome
+episode still shows every violation the trial showed, and undone when it does not. What remains
+is the set of departures from the nominal case that the failure needs. The case written from it expects the safe outcome
 (``red_violations: 0`` for a red margin, and so on), so it fails in the suite until the stack is
 fixed, and a comment says which search found it and with what margin.
 """
