@@ -287,3 +287,26 @@ def test_rknn_custom_hybrid_keeps_chosen_layers_in_float16(stld_root, model_dir)
     assert est({}) < est({"fp16_through": "stem"}) < est({"fp16_through": "dark2"}) < est({"fp16_through": "dark3"})
     assert est({}) < est({"head_fp16": "outputs"})
     assert est({}) < est(only3) < est({"fp16_through": "dark3"})
+
+
+def test_onnxruntime_sessions_never_spin_and_follow_omp_num_threads(model_dir, monkeypatch):
+    """Every ViTLR session waits without spinning (the loop renders beside it on the same cores)
+    and takes its default thread count from OMP_NUM_THREADS, as torch does; the int8 backend's
+    options keep its own entries beside these."""
+    from tlsim.deploy.int8 import SESSION_CONFIG
+    from tlsim.deploy.ort_options import session_options
+    from tlsim.vitlr.model import load_model_dir
+
+    model, _ = load_model_dir(model_dir)
+    onnx_dir = ensure_onnx(model, model_dir)
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    sessions = [OnnxBackend(onnx_dir)._bb, OnnxBackend(onnx_dir, threads=2)._hd]
+    for sess in sessions:
+        opts = sess.get_session_options()
+        assert opts.get_session_config_entry("session.intra_op.allow_spinning") == "0"
+        assert opts.get_session_config_entry("session.inter_op.allow_spinning") == "0"
+    assert [s.get_session_options().intra_op_num_threads for s in sessions] == [1, 2]
+    monkeypatch.delenv("OMP_NUM_THREADS")
+    assert session_options().intra_op_num_threads == 0  # onnxruntime's own default: one per core
+    int8 = session_options(None, SESSION_CONFIG)
+    assert all(int8.get_session_config_entry(k) == v for k, v in SESSION_CONFIG.items())

@@ -59,6 +59,7 @@ from onnx import TensorProto, helper, numpy_helper
 
 from tlsim.deploy.int8_params import HALVES, fold_residual_kernel, read_params, weight_qparams
 from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.ort_options import session_options
 from tlsim.deploy.quant import fp16_nodes
 
 #: Bumped when the QDQ graph built from the same parameters changes (invalidates the cache).
@@ -298,13 +299,7 @@ class Int8Backend:
 
     def __init__(self, qdq_dir: str | os.PathLike, threads: int | None = None, params: dict | None = None) -> None:
         qdq_dir = Path(qdq_dir)
-        opts = ort.SessionOptions()
-        if threads:
-            opts.intra_op_num_threads = int(threads)
-            opts.inter_op_num_threads = 1
-        opts.log_severity_level = 3
-        for key, value in SESSION_CONFIG.items():
-            opts.add_session_config_entry(key, value)
+        opts = session_options(threads, SESSION_CONFIG)
         self.params = params or {}
         kw = {"providers": ["CPUExecutionProvider"], "disabled_optimizers": list(DISABLED_OPTIMIZERS)}
         self._bb = ort.InferenceSession(str(qdq_dir / "backbone.onnx"), opts, **kw)

@@ -29,6 +29,7 @@ import onnxruntime as ort
 import torch
 from torch import nn
 
+from tlsim.deploy.ort_options import session_options
 from tlsim.fsutil import atomic_write_text
 from tlsim.vitlr.model import WEIGHTS_FILE, Vitlr
 
@@ -159,7 +160,7 @@ def check_onnx(model: Vitlr, folder: str | os.PathLike, seed: int = 0) -> dict:
         path = folder / f"{name}.onnx"
         onnx.checker.check_model(onnx.load(str(path)))
         out["ops"][name] = sorted(op_types(path))
-        sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        sess = ort.InferenceSession(str(path), session_options(), providers=["CPUExecutionProvider"])
         if name == "backbone":
             got = sess.run(None, {"frame": frame.numpy()})
             out["backbone_max_abs_diff"] = float(np.abs(got[0] - feat.numpy()).max())

@@ -34,6 +34,7 @@ import numpy as np
 import onnxruntime as ort
 
 from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.ort_options import session_options
 from tlsim.deploy.quant import RknnBuildError, fp16_spans, read_quant
 from tlsim.vitlr.calib import load_calibration
 from tlsim.vitlr.data import load_image
@@ -106,7 +107,7 @@ def calibration_tensors(model, onnx_dir: Path, calib_dir: Path = CALIB_DIR) -> t
     folder.parent.mkdir(parents=True, exist_ok=True)
     # Written into a temporary folder and renamed: an interrupted run leaves no half cache.
     tmp = Path(tempfile.mkdtemp(prefix=".calib-", dir=folder.parent))
-    sess = ort.InferenceSession(str(onnx_dir / "backbone.onnx"), providers=["CPUExecutionProvider"])
+    sess = ort.InferenceSession(str(onnx_dir / "backbone.onnx"), session_options(), providers=["CPUExecutionProvider"])
     bb_lines, hd_lines = [], []
     for w, paths in enumerate(windows):
         feats = []

@@ -31,6 +31,7 @@ import torch
 
 from tlsim.deploy.int8 import Int8Backend
 from tlsim.deploy.onnx_export import ensure_onnx
+from tlsim.deploy.ort_options import session_options
 from tlsim.deploy.rknn_build import RknnBackend
 from tlsim.errors import ConfigError
 from tlsim.vitlr.postprocess import Detections, Letterbox, decode, maps_to_queries, to_input
@@ -65,11 +66,7 @@ class OnnxBackend:
 
     def __init__(self, onnx_dir: str | os.PathLike, threads: int | None = None) -> None:
         onnx_dir = Path(onnx_dir)
-        opts = ort.SessionOptions()
-        if threads:
-            opts.intra_op_num_threads = int(threads)
-            opts.inter_op_num_threads = 1
-        opts.log_severity_level = 3
+        opts = session_options(threads)
         self._bb = ort.InferenceSession(str(onnx_dir / "backbone.onnx"), opts, providers=["CPUExecutionProvider"])
         self._hd = ort.InferenceSession(str(onnx_dir / "head.onnx"), opts, providers=["CPUExecutionProvider"])
         self._head_inputs = [i.name for i in self._hd.get_inputs()]
