@@ -30,11 +30,13 @@ demo: install
 	$(BIN)/python -m tlsim.run --scene cross4
 
 # Lint and format checks first (seconds), then two xdist workers, one per core;
-# tests/conftest.py groups each module onto one worker.
+# tests/conftest.py groups each module onto one worker. One torch / onnxruntime thread per
+# process: the workers and the suites they start share the cores, and a second thread there
+# only competes (about twice the CPU for the same inference, docs/experiments.md 14.11).
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup --durations=15
+	OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadgroup --durations=15
 
 # The whole regression suite (every case, against the committed baseline; report in out/suite),
 # then the slow tests. An interrupted suite resumes: run `make suite` again.
