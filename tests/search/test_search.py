@@ -32,15 +32,16 @@ def test_a_five_trial_search_runs_reports_and_resumes(tmp_path):
     assert (out / "study.db").is_file() and (out / "report.html").is_file()
     report = (out / "report.html").read_text()
     assert "plots/convergence.png" in report and "plots/param_1.png" in report and "Best trials" in report
-    # the same command with more trials resumes the study: the first five are kept, one more runs
-    proc = search("--space", str(SPACE), "--trials", "6", "--seed", "3", "--out", str(out), "--no-reduce")
+    # a 3-trial search resumed to 5 gives the uninterrupted search's five trials: the first three
+    # are kept, and the sampler goes on from the stored study as if it had never stopped
+    resumed = tmp_path / "r"
+    search("--space", str(SPACE), "--trials", "3", "--seed", "3", "--out", str(resumed), "--no-reduce")
+    kept = trials(resumed)
+    proc = search("--space", str(SPACE), "--trials", "5", "--seed", "3", "--out", str(resumed), "--no-reduce")
     assert proc.returncode in (0, 1), proc.stderr
-    again = trials(out)
-    assert len(again) == 6 and [t["values"] for t in again[:5]] == [t["values"] for t in first]
-    # an uninterrupted 6-trial search with the same seed gives the same six trials
-    fresh = tmp_path / "f"
-    search("--space", str(SPACE), "--trials", "6", "--seed", "3", "--out", str(fresh), "--no-reduce")
-    assert [(t["values"], t["margin"]) for t in trials(fresh)] == [(t["values"], t["margin"]) for t in again]
+    again = trials(resumed)
+    assert len(again) == 5 and [t["values"] for t in again[:3]] == [t["values"] for t in kept]
+    assert [(t["values"], t["margin"]) for t in again] == [(t["values"], t["margin"]) for t in first]
 
 
 def test_a_failure_is_reduced_written_and_reproduced_by_the_suite(tmp_path):
