@@ -5,8 +5,9 @@ the cameras they were rendered with); this test renders them again from the seed
 dataset needed) and re-evaluates the model. The figures must match the card within 2 points.
 
 Every model's folder is checked in ``make test``; the card's figures are re-measured there for the
-released pair (ViTLR-3 and its telephoto specialist) and in ``make suite`` (the ``slow`` tests)
-for the others, which no suite case or default runs.
+released ViTLR-3 and in ``make suite`` (the ``slow`` tests) for the others: the telephoto
+specialist (whose reads ``make test`` checks in closed loop, tests/loop/test_rig_sensing.py) and
+the models no suite case or default runs.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from tlsim.vitlr.model import load_model_dir
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
 NAMES = ("vitlr1", "vitlr3", "vitlr5", "vitlr3_tele")
-RELEASED = ("vitlr3", "vitlr3_tele")
+#: Re-measured in ``make test``.
+FAST = ("vitlr3",)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +45,7 @@ def test_committed_model_loads_and_has_its_card(name):
         assert key in metrics
 
 
-@pytest.mark.parametrize("name", [n if n in RELEASED else pytest.param(n, marks=pytest.mark.slow) for n in NAMES])
+@pytest.mark.parametrize("name", [n if n in FAST else pytest.param(n, marks=pytest.mark.slow) for n in NAMES])
 def test_committed_model_reproduces_its_card(name, regenerated):
     folder = MODELS / name
     card_figs, now = reproduce_subset(folder, regenerated)
