@@ -78,8 +78,8 @@ def test_bad_duration():
 
 def test_run_cross4_writes_report_video_and_profile(tmp_path):
     # The float backend: the same closed loop on the INT8 rknn simulator (the demo's default) is
-    # the suite's vitlr3_rknn_cross4_red_arrival case, which would double this test's time; the
-    # fast subset runs the rknn backend on a shorter approach (vitlr3_rknn_cross4_red_near).
+    # the suite's vitlr3_rknn_cross4_red_arrival case, which would double this test's time
+    # (tests/deploy runs the real rknn-toolkit2 build and simulator).
     out = tmp_path / "run"
     proc = run(
         "tlsim.run", "--scene", "cross4", "--seed", "0", "--duration", "30", "--backend", "onnx", "--out", str(out)

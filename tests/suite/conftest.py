@@ -8,7 +8,7 @@ from tlsim.suite.runner import DEFAULT_CASES, SuiteOptions, run_suite
 
 BASELINE = DEFAULT_CASES / "baseline.json"
 #: The fast subset of ``make test``: the cases marked ``fast: true`` (gt-boxes/no perception, plus
-#: ViTLR-3 on the onnx and on the rknn backend).
+#: ViTLR-3 on the int8 backend).
 FAST_FILTER = "fast"
 
 

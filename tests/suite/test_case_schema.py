@@ -27,13 +27,10 @@ def test_committed_catalogue():
     for s in vitlr:
         if s.backend == "rknn":
             assert s.name.replace("_rknn_", "_int8_") in names, f"{s.name} has no int8 twin"
-    # The fast subset: gt-boxes/no-camera cases plus one ViTLR-3 int8/rknn pair.
+    # The fast subset: gt-boxes/no-camera cases plus one ViTLR-3 case on the released int8 backend
+    # (its rknn twin is in make suite; tests/deploy runs the real rknn-toolkit2 build and simulator).
     fast = [c.spec for c in cases if c.spec.fast]
-    assert {(s.perception, s.backend) for s in fast if s.perception.startswith("vitlr")} == {
-        ("vitlr3", "int8"),
-        ("vitlr3", "rknn"),
-    }
-    assert sum(s.perception.startswith("vitlr") for s in fast) == 2
+    assert [(s.perception, s.backend) for s in fast if s.perception.startswith("vitlr")] == [("vitlr3", "int8")]
 
 
 def test_unknown_key_names_key_file_and_closest(tmp_path):

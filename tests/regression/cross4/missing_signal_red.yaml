@@ -6,7 +6,6 @@ agent: stop_line
 perception: gt-boxes
 group: edge
 tags: [map]
-fast: true
 duration_s: 30
 ego: {depart_s: 20.0}
 map:

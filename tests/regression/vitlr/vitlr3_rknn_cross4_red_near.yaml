@@ -7,7 +7,6 @@ perception: vitlr3
 backend: rknn
 group: nominal
 tags: [vitlr, rknn]
-fast: true
 duration_s: 15
 ego: {depart_s: 34.0, depart_pos_m: 170.0}
 exercises: {arrival: red}
