@@ -32,7 +32,7 @@ demo: install
 # Lint and format checks first (seconds), then two xdist workers, one per core;
 # tests/conftest.py groups each module onto one worker. One torch / onnxruntime thread per
 # process: the workers and the suites they start share the cores, and a second thread there
-# only competes (about twice the CPU for the same inference, docs/experiments.md 14.11).
+# only competes (about twice the CPU for the same inference, docs/experiments.md, section 10).
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .

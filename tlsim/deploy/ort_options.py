@@ -5,7 +5,7 @@ machines (2 cores) the closed loop's main process renders and steps SUMO beside 
 tests and suites run several processes at once: a spinning pool then competes with the work it
 waits for. Measured on this machine with another busy process beside it, 40 backbone runs of
 ViTLR-3 took 3.6 s of CPU with two spinning threads and 2.0 s without spinning, and ran faster
-too (docs/experiments.md 14.11). The outputs do not depend on either setting.
+too (docs/experiments.md, section 10). The outputs do not depend on either setting.
 """
 
 from __future__ import annotations
